@@ -1,0 +1,35 @@
+"""The `havlab` command.
+
+Sub-commands live in topic modules (models, recordings, server) so that each stays small; every one prints
+readable text by default and JSON with `--json`. (A package rather than the single `cli.py` of the starting
+design: the command set spans four issues and a single module would pass the 500-line house limit.)
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from havlab import __version__
+from havlab.cli import models, recordings, server
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="havlab", description="HAVlab: hand-arm vibration lab")
+    parser.add_argument("--version", action="version", version=f"havlab {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for module in (models, recordings, server):
+        module.register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the console script; returns the process exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    return int(args.func(args) or 0)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,5 @@
+import sys
+
+from havlab.cli import main
+
+sys.exit(main())

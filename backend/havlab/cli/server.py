@@ -1,0 +1,9 @@
+"""havlab sub-commands: server."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add this module's sub-commands to the `havlab` parser."""

@@ -1,0 +1,1 @@
+"""havlab.plots."""
