@@ -6,6 +6,7 @@ the fixed shoulder; the handle acts on mass n, the outermost.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -121,15 +122,9 @@ PAPER_4DOF = ParameterSet(
 #: The paper's isolator segment (Table 1 row 5): mass [kg], damping [N s/m], stiffness [N/m].
 PAPER_ISOLATOR = {"mass_kg": 0.0149, "damping_ns_per_m": 280.0, "stiffness_n_per_m": 5269.0}
 
-PAPER_5DOF_ISOLATOR = with_isolator(
-    PAPER_4DOF,
-    name="paper-5dof-isolator",
-    mass_kg=PAPER_ISOLATOR["mass_kg"],
-    stiffness_n_per_m=PAPER_ISOLATOR["stiffness_n_per_m"],
-    damping_ns_per_m=PAPER_ISOLATOR["damping_ns_per_m"],
-)
-PAPER_5DOF_ISOLATOR = ParameterSet(
-    **{**PAPER_5DOF_ISOLATOR.__dict__, "notes": "Hand plus isolator (5-DOF HAS model); force on m5 (isolator)."}
+PAPER_5DOF_ISOLATOR = dataclasses.replace(
+    with_isolator(PAPER_4DOF, name="paper-5dof-isolator", **PAPER_ISOLATOR),
+    notes="Hand plus isolator (5-DOF HAS model); force on m5 (isolator).",
 )
 
 PRESETS: dict[str, ParameterSet] = {p.name: p for p in (PAPER_4DOF, PAPER_5DOF_ISOLATOR)}
