@@ -1,0 +1,115 @@
+// Plotly figures: the server builds figure dicts ({data, layout}) for `?format=plotly` answers (havlab.plots) so
+// the dashboard and reports draw the same figures; this module only renders them, adds the house look, and
+// offers a PNG download of each. Plotly.js is the global loaded from /vendor/plotly.min.js.
+
+import { h, fileSlug } from "./util.js";
+
+const FONT = { family: "Inter, 'Segoe UI', system-ui, -apple-system, sans-serif", size: 12, color: "#1f2933" };
+export const COLORS = ["#1f6fb2", "#d9480f", "#2b8a3e", "#7048e8", "#c2255c", "#0b7285", "#e67700", "#495057"];
+
+function plotly() {
+  if (!window.Plotly) throw new Error("Plotly.js did not load (expected at /vendor/plotly.min.js).");
+  return window.Plotly;
+}
+
+/** The house layout merged under a figure's own layout (the figure wins). */
+export function withHouseLayout(layout = {}) {
+  const base = {
+    font: FONT,
+    colorway: COLORS,
+    paper_bgcolor: "#ffffff",
+    plot_bgcolor: "#ffffff",
+    margin: { l: 64, r: 20, t: layout.title ? 48 : 24, b: 52 },
+    hovermode: "closest",
+    legend: { orientation: "h", y: -0.2, x: 0, font: { size: 11 } },
+    autosize: true,
+  };
+  const out = { ...base, ...layout, font: { ...FONT, ...(layout.font || {}) } };
+  for (const key of Object.keys(out)) {
+    if (/^[xy]axis\d*$/.test(key)) out[key] = { gridcolor: "#e5e9ef", zerolinecolor: "#c5ccd6", linecolor: "#9aa5b1", automargin: true, ...out[key] };
+  }
+  if (!out.xaxis) out.xaxis = { gridcolor: "#e5e9ef", automargin: true };
+  if (!out.yaxis) out.yaxis = { gridcolor: "#e5e9ef", automargin: true };
+  if (out.template) delete out.template; // server templates would override the house look
+  return out;
+}
+
+const CONFIG = {
+  responsive: true,
+  displaylogo: false,
+  modeBarButtonsToRemove: ["lasso2d", "select2d"],
+  toImageButtonOptions: { format: "png", scale: 2 },
+};
+
+/**
+ * A figure block: a heading, a "Download PNG" button and the plot. Returns the block element with
+ * `.plot` (the Plotly div), `.update(fig)` and `.purge()`.
+ * opts: {title, filename, height, onRelayout(eventData, plotDiv), note (node|string)}
+ */
+export function figureBlock(fig, opts = {}) {
+  const plotDiv = h("div", { class: "plot", style: { height: `${opts.height || 380}px` }, role: "img", "aria-label": opts.title || "plot" });
+  const pngButton = h("button", { type: "button", class: "btn btn-small", text: "Download PNG", title: "Save this plot as a PNG image" });
+  pngButton.addEventListener("click", () => {
+    plotly().downloadImage(plotDiv, { format: "png", filename: fileSlug(opts.filename || opts.title || "havlab-plot"), width: plotDiv.clientWidth || 960, height: plotDiv.clientHeight || 480, scale: 2 });
+  });
+  const block = h("figure", { class: "figure-block" },
+    h("div", { class: "figure-head" }, opts.title ? h("figcaption", { text: opts.title }) : h("span"), h("span", { class: "spacer" }), pngButton),
+    opts.note ? h("p", { class: "figure-note muted" }, opts.note) : null,
+    plotDiv);
+  block.plot = plotDiv;
+  let listening = false;
+  block.update = (figure) => {
+    const data = (figure && figure.data) || [];
+    const layout = withHouseLayout((figure && figure.layout) || {});
+    layout.height = opts.height || 380;
+    const p = plotly().react(plotDiv, data, layout, CONFIG);
+    if (opts.onRelayout && !listening) {
+      listening = true;
+      plotDiv.on("plotly_relayout", (ev) => opts.onRelayout(ev, plotDiv));
+    }
+    return p;
+  };
+  block.purge = () => {
+    try {
+      plotly().purge(plotDiv);
+    } catch {
+      /* already gone */
+    }
+  };
+  // Render once attached (Plotly needs a width); fall back to a frame later if not yet in the document.
+  const draw = () => block.update(fig);
+  if (fig) requestAnimationFrame(draw);
+  return block;
+}
+
+/** A simple line figure from series [{x, y, name}], with axis titles carrying units. */
+export function lineFigure(series, { xTitle, yTitle, xLog = false, yLog = false, title } = {}) {
+  return {
+    data: series.map((s, i) => ({ type: "scattergl", mode: "lines", x: s.x, y: s.y, name: s.name, line: { width: 1.5, color: s.color || COLORS[i % COLORS.length], dash: s.dash } })),
+    layout: {
+      title: title ? { text: title, font: { size: 14 } } : undefined,
+      xaxis: { title: { text: xTitle }, type: xLog ? "log" : "linear" },
+      yaxis: { title: { text: yTitle }, type: yLog ? "log" : "linear" },
+    },
+  };
+}
+
+/** A grouped bar figure: categories on x, one trace per series [{name, y}]. */
+export function barFigure(categories, series, { yTitle, title } = {}) {
+  return {
+    data: series.map((s, i) => ({ type: "bar", name: s.name, x: categories, y: s.y, marker: { color: s.color || COLORS[i % COLORS.length] }, text: s.text, textposition: "outside", cliponaxis: false })),
+    layout: { barmode: "group", title: title ? { text: title, font: { size: 14 } } : undefined, yaxis: { title: { text: yTitle } }, xaxis: { automargin: true } },
+  };
+}
+
+/** Purge every Plotly figure under `el` (views call this on cleanup). */
+export function purgeAll(el) {
+  if (!window.Plotly || !el) return;
+  for (const div of el.querySelectorAll(".js-plotly-plot")) {
+    try {
+      window.Plotly.purge(div);
+    } catch {
+      /* ignore */
+    }
+  }
+}

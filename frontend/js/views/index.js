@@ -1,0 +1,7 @@
+// Every view module registers itself with the router on import. To add a view (e.g. issue 6's
+// "model meets measurement"), write js/views/<name>.js calling registerView({...}) and import it here.
+import "./recordings.js";
+import "./recording.js";
+import "./models.js";
+import "./compare.js";
+import "./materials.js";
