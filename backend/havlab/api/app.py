@@ -1,0 +1,120 @@
+"""The FastAPI application factory: `create_app(settings)` builds engine, schema, seed, routes and static files.
+
+Nothing happens at import time; `uvicorn --factory havlab.api.app:create_app` and the tests call the factory.
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+from typing import Any
+
+from fastapi import Depends, FastAPI
+from fastapi.middleware.cors import CORSMiddleware
+from fastapi.responses import FileResponse
+from fastapi.staticfiles import StaticFiles
+
+from havlab import __version__
+from havlab.api.deps import require_token
+from havlab.api.errors import error_body, install_error_handlers
+from havlab.api.routes import API_PREFIX, OPEN_ROUTERS, ROUTERS
+from havlab.config import Settings
+from havlab.store import db as store_db
+
+log = logging.getLogger("havlab.api")
+
+#: Content-Security-Policy of the dashboard: no inline or foreign scripts (Plotly needs inline styles).
+CSP = (
+    "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; img-src 'self' data: blob:; "
+    "connect-src 'self'; worker-src 'self' blob:; object-src 'none'; base-uri 'self'; frame-ancestors 'none'"
+)
+#: The OpenAPI pages load Swagger UI / ReDoc from their CDN and use an inline script: no CSP there.
+NO_CSP_PATHS = ("/docs", "/redoc")
+
+
+def plotly_js_path() -> Path:
+    """plotly.min.js shipped inside the installed `plotly` Python package (no CDN)."""
+    import plotly
+
+    return Path(plotly.__file__).resolve().parent / "package_data" / "plotly.min.js"
+
+
+class SecurityHeadersMiddleware:
+    """Adds nosniff, referrer policy and (outside /docs) the CSP to every HTTP response (pure ASGI)."""
+
+    def __init__(self, app: Any) -> None:
+        self.app = app
+
+    async def __call__(self, scope: dict[str, Any], receive: Any, send: Any) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        with_csp = not str(scope.get("path", "")).startswith(NO_CSP_PATHS)
+
+        async def send_with_headers(message: dict[str, Any]) -> None:
+            if message["type"] == "http.response.start":
+                headers = list(message.get("headers", []))
+                headers.append((b"x-content-type-options", b"nosniff"))
+                headers.append((b"referrer-policy", b"same-origin"))
+                if with_csp:
+                    headers.append((b"content-security-policy", CSP.encode()))
+                message["headers"] = headers
+            await send(message)
+
+        await self.app(scope, receive, send_with_headers)
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    """The HAVlab service: migrations applied, presets and materials seeded, `/api` routes, dashboard at `/`."""
+    from havlab.services.seed import seed
+
+    settings = settings if settings is not None else Settings()
+    database = store_db.Database.from_url(settings.database_url)
+    store_db.upgrade(database.engine)
+    with database.write_session() as session:
+        seed(session)
+
+    app = FastAPI(
+        title="HAVlab",
+        version=__version__,
+        description="Hand-arm vibration lab: recordings, ISO 5349 analysis, biodynamic models.",
+    )
+    app.state.settings = settings
+    app.state.database = database
+    install_error_handlers(app)
+
+    for router in OPEN_ROUTERS:
+        app.include_router(router, prefix=API_PREFIX)
+    for router in ROUTERS:
+        app.include_router(router, prefix=API_PREFIX, dependencies=[Depends(require_token)])
+
+    plotly_js = plotly_js_path()
+
+    @app.get("/vendor/plotly.min.js", include_in_schema=False)
+    def plotly_min_js() -> FileResponse:
+        return FileResponse(
+            plotly_js, media_type="text/javascript", headers={"Cache-Control": "public, max-age=86400"}
+        )
+
+    frontend = Path(settings.frontend_dir)
+    if frontend.is_dir():
+        app.mount("/", StaticFiles(directory=frontend, html=True), name="frontend")
+    else:
+        log.warning("frontend folder %s is missing: serving the API only", frontend)
+
+        @app.get("/", include_in_schema=False)
+        def no_dashboard() -> Any:
+            from fastapi.responses import JSONResponse
+
+            msg = f"no dashboard installed (frontend folder {frontend} is missing); the API is at /api, docs at /docs"
+            return JSONResponse(error_body(msg), status_code=404)
+
+    if settings.cors_origins:
+        app.add_middleware(
+            CORSMiddleware,
+            allow_origins=settings.cors_origins,
+            allow_methods=["*"],
+            allow_headers=["Authorization", "Content-Type"],
+        )
+    app.add_middleware(SecurityHeadersMiddleware)
+    return app

@@ -1,0 +1,84 @@
+"""Annotated FastAPI dependencies: settings, the database session, fetch-or-404 of stored resources.
+
+`SessionDep` is one session per request: a read session for GET/HEAD, a write session (SQLite: BEGIN
+IMMEDIATE) otherwise; it is committed by the service that changes data, and closed after the response.
+"""
+
+from __future__ import annotations
+
+import hmac
+from collections.abc import Iterator
+from typing import Annotated
+
+from fastapi import Depends, Path, Request
+from sqlalchemy.orm import Session
+
+from havlab.config import Settings
+from havlab.services.errors import UnauthorizedError
+from havlab.store.db import Database
+from havlab.store.tables import Material, ParameterSetRow, RecordingRow
+
+READ_METHODS = frozenset({"GET", "HEAD", "OPTIONS"})
+
+
+def get_settings(request: Request) -> Settings:
+    return request.app.state.settings
+
+
+def get_database(request: Request) -> Database:
+    return request.app.state.database
+
+
+def get_session(request: Request) -> Iterator[Session]:
+    db: Database = request.app.state.database
+    session = db.session() if request.method in READ_METHODS else db.write_session()
+    try:
+        yield session
+    finally:
+        session.close()
+
+
+SettingsDep = Annotated[Settings, Depends(get_settings)]
+DatabaseDep = Annotated[Database, Depends(get_database)]
+SessionDep = Annotated[Session, Depends(get_session)]
+
+
+def get_recording(session: SessionDep, recording_id: Annotated[int, Path(ge=1)]) -> RecordingRow:
+    from havlab.services import recordings
+
+    return recordings.get_recording(session, recording_id)
+
+
+def get_material(session: SessionDep, material_id: Annotated[int, Path(ge=1)]) -> Material:
+    from havlab.services import materials
+
+    return materials.get_material(session, material_id)
+
+
+def get_parameter_set(session: SessionDep, parameter_set_id: Annotated[int, Path(ge=1)]) -> ParameterSetRow:
+    from havlab.services import parameter_sets
+
+    return parameter_sets.get_parameter_set(session, parameter_set_id)
+
+
+#: Path parameter `recording_id`; 404 when absent.
+RecordingDep = Annotated[RecordingRow, Depends(get_recording)]
+#: Path parameter `material_id`; 404 when absent.
+MaterialDep = Annotated[Material, Depends(get_material)]
+#: Path parameter `parameter_set_id`; 404 when absent.
+ParameterSetDep = Annotated[ParameterSetRow, Depends(get_parameter_set)]
+
+
+def require_token(request: Request) -> None:
+    """With HAVLAB_API_TOKEN set: changes need `Authorization: Bearer <token>`; reads too when
+    HAVLAB_READ_TOKEN_REQUIRED. Tokens are compared in constant time (hmac.compare_digest)."""
+    settings: Settings = request.app.state.settings
+    if settings.api_token is None:
+        return
+    if request.method in READ_METHODS and not settings.read_token_required:
+        return
+    scheme, _, given = request.headers.get("authorization", "").partition(" ")
+    expected = settings.api_token.get_secret_value().encode()
+    if scheme.lower() != "bearer" or not hmac.compare_digest(given.strip().encode(), expected):
+        raise UnauthorizedError("this request needs a valid API token (Authorization: Bearer <token>)",
+                                loc=["header", "Authorization"])

@@ -1,0 +1,111 @@
+"""Exception handlers: every error leaves the API as `{"detail": "<sentence>", "errors": [{"loc", "msg"}]}`.
+
+Service errors map to their status (404/409/422/403/413/401), request validation to 422 with a joined sentence,
+reader and parameter errors to 422 naming file/line/channel or field/index, database integrity races to 409,
+a locked SQLite database to 503 (retry), and anything else to a 500 that reveals nothing internal.
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import Any
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+from sqlalchemy.exc import IntegrityError, OperationalError
+from starlette.exceptions import HTTPException as StarletteHTTPException
+
+from havlab.biodynamics.parameters import ParameterError
+from havlab.services.errors import ServiceError
+
+log = logging.getLogger("havlab.api")
+
+
+def error_body(detail: str, errors: list[dict[str, Any]] | None = None) -> dict[str, Any]:
+    """The one JSON error shape."""
+    return {"detail": detail, "errors": errors or []}
+
+
+def _loc_text(loc: list[Any]) -> str:
+    parts = [str(p) for p in loc if p not in ("body", "query", "path", "header", "form", "cookie")]
+    return ".".join(parts) if parts else "request"
+
+
+def _clean(value: Any) -> Any:
+    """Make pydantic error contexts JSON-safe (they may hold exceptions or bytes)."""
+    if isinstance(value, str | int | float | bool) or value is None:
+        return value
+    if isinstance(value, list | tuple):
+        return [_clean(v) for v in value]
+    return str(value)
+
+
+async def _service_error(_request: Request, exc: Exception) -> JSONResponse:
+    assert isinstance(exc, ServiceError)
+    headers = {"WWW-Authenticate": "Bearer"} if exc.status_code == 401 else None
+    return JSONResponse(error_body(exc.message, exc.errors()), status_code=exc.status_code, headers=headers)
+
+
+async def _validation_error(_request: Request, exc: Exception) -> JSONResponse:
+    assert isinstance(exc, RequestValidationError)
+    errors = [{"loc": _clean(list(e.get("loc", []))), "msg": str(e.get("msg", ""))} for e in exc.errors()]
+    detail = "; ".join(f"{_loc_text(e['loc'])}: {e['msg']}" for e in errors) or "invalid request"
+    return JSONResponse(error_body(detail, errors), status_code=422)
+
+
+async def _http_error(_request: Request, exc: Exception) -> JSONResponse:
+    assert isinstance(exc, StarletteHTTPException)
+    detail = exc.detail if isinstance(exc.detail, str) else str(exc.detail)
+    return JSONResponse(error_body(detail), status_code=exc.status_code, headers=getattr(exc, "headers", None))
+
+
+async def _parameter_error(_request: Request, exc: Exception) -> JSONResponse:
+    assert isinstance(exc, ParameterError)
+    loc: list[Any] = [exc.field] if exc.index is None else [exc.field, exc.index]
+    return JSONResponse(error_body(str(exc), [{"loc": loc, "msg": str(exc)}]), status_code=422)
+
+
+async def _recording_error(_request: Request, exc: Exception) -> JSONResponse:
+    loc: list[Any] = ["file"]
+    if getattr(exc, "line", None) is not None:
+        loc += ["line", exc.line]  # type: ignore[attr-defined]
+    if getattr(exc, "channel", None) is not None:
+        loc += ["channel", exc.channel]  # type: ignore[attr-defined]
+    return JSONResponse(error_body(str(exc), [{"loc": loc, "msg": str(exc)}]), status_code=422)
+
+
+async def _integrity_error(_request: Request, exc: Exception) -> JSONResponse:
+    log.info("integrity error mapped to 409: %s", exc)
+    msg = "the change conflicts with stored data (a duplicate name or a reference in use)"
+    return JSONResponse(error_body(msg), status_code=409)
+
+
+async def _operational_error(_request: Request, exc: Exception) -> JSONResponse:
+    if "locked" in str(exc).lower():
+        msg = "the database is busy; retry the request"
+        return JSONResponse(error_body(msg), status_code=503, headers={"Retry-After": "1"})
+    log.exception("database error", exc_info=exc)
+    return JSONResponse(error_body("internal server error (database)"), status_code=500)
+
+
+async def _unexpected(_request: Request, exc: Exception) -> JSONResponse:
+    log.exception("unhandled error", exc_info=exc)
+    return JSONResponse(error_body("internal server error"), status_code=500)
+
+
+def install_error_handlers(app: FastAPI) -> None:
+    """Register all handlers on `app`."""
+    app.add_exception_handler(ServiceError, _service_error)
+    app.add_exception_handler(RequestValidationError, _validation_error)
+    app.add_exception_handler(StarletteHTTPException, _http_error)
+    app.add_exception_handler(ParameterError, _parameter_error)
+    try:
+        from havlab.io import RecordingError
+    except ImportError:  # the io package may not export it yet
+        pass
+    else:
+        app.add_exception_handler(RecordingError, _recording_error)
+    app.add_exception_handler(IntegrityError, _integrity_error)
+    app.add_exception_handler(OperationalError, _operational_error)
+    app.add_exception_handler(Exception, _unexpected)

@@ -1,0 +1,58 @@
+"""/api/parameter-sets: hand-arm chains (list, create, get, patch, delete; presets are read-only: 403)."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from fastapi import APIRouter, Query, Response, status
+
+from havlab.api.deps import ParameterSetDep, SessionDep
+from havlab.api.schemas.common import MAX_LIMIT, Page, error_responses
+from havlab.api.schemas.parameter_sets import ParameterSetCreate, ParameterSetPublic, ParameterSetUpdate
+from havlab.services import parameter_sets as svc
+from havlab.store.tables import ParameterSetRow
+
+router = APIRouter(prefix="/parameter-sets", tags=["parameter-sets"], responses=error_responses(401, 422))
+
+
+def _public(row: ParameterSetRow) -> ParameterSetPublic:
+    return ParameterSetPublic.model_validate(
+        {**{c: getattr(row, c) for c in ParameterSetPublic.model_fields if c != "n_dof"},
+         "n_dof": len(row.segment_names)}
+    )
+
+
+@router.get("", response_model=Page[ParameterSetPublic])
+def list_parameter_sets(
+    session: SessionDep,
+    preset: Annotated[bool | None, Query(description="only presets (true) or only user sets (false)")] = None,
+    sort: Annotated[str, Query(description="id, name or created_at; prefix '-' for descending")] = "id",
+    limit: Annotated[int, Query(ge=1, le=MAX_LIMIT)] = 100,
+    offset: Annotated[int, Query(ge=0)] = 0,
+) -> Page[ParameterSetPublic]:
+    rows, total = svc.list_parameter_sets(session, preset=preset, sort=sort, limit=limit, offset=offset)
+    return Page[ParameterSetPublic](items=[_public(r) for r in rows], total=total, limit=limit, offset=offset)
+
+
+@router.post("", response_model=ParameterSetPublic, status_code=status.HTTP_201_CREATED,
+             responses=error_responses(409))
+def create_parameter_set(session: SessionDep, body: ParameterSetCreate) -> ParameterSetPublic:
+    return _public(svc.create_parameter_set(session, body.model_dump()))
+
+
+@router.get("/{parameter_set_id}", response_model=ParameterSetPublic, responses=error_responses(404))
+def get_parameter_set(parameter_set: ParameterSetDep) -> ParameterSetPublic:
+    return _public(parameter_set)
+
+
+@router.patch("/{parameter_set_id}", response_model=ParameterSetPublic, responses=error_responses(403, 404, 409))
+def update_parameter_set(
+    session: SessionDep, parameter_set: ParameterSetDep, body: ParameterSetUpdate
+) -> ParameterSetPublic:
+    return _public(svc.update_parameter_set(session, parameter_set, body.model_dump(exclude_unset=True)))
+
+
+@router.delete("/{parameter_set_id}", status_code=status.HTTP_204_NO_CONTENT, responses=error_responses(403, 404))
+def delete_parameter_set(session: SessionDep, parameter_set: ParameterSetDep) -> Response:
+    svc.delete_parameter_set(session, parameter_set)
+    return Response(status_code=status.HTTP_204_NO_CONTENT)

@@ -1,0 +1,61 @@
+"""Schemas shared by all resources: the page of a list, the error body, health."""
+
+from __future__ import annotations
+
+from typing import Any, Generic, TypeVar
+
+from pydantic import BaseModel, ConfigDict, Field
+
+T = TypeVar("T")
+
+#: Largest `limit` of a list request.
+MAX_LIMIT = 1000
+
+
+class Page(BaseModel, Generic[T]):
+    """One page of a sorted list: `items`, the `total` matching the filters, and the `limit`/`offset` used."""
+
+    items: list[T]
+    total: int = Field(description="number of items matching the filters, over all pages")
+    limit: int
+    offset: int
+
+
+class ErrorItem(BaseModel):
+    loc: list[Any] = Field(description="where: field name, or ['file', 'line', n], ['query', 'limit'], ...")
+    msg: str
+
+
+class ErrorBody(BaseModel):
+    """Every 4xx/5xx answer: a human sentence plus the located errors."""
+
+    detail: str
+    errors: list[ErrorItem] = Field(default_factory=list)
+
+
+class HealthPublic(BaseModel):
+    status: str = Field(description='"ok"')
+    version: str
+    database: str = Field(description='"sqlite" or "postgresql"')
+    schema_revision: str | None
+
+
+class OrmModel(BaseModel):
+    """Base of Public schemas built from ORM rows."""
+
+    model_config = ConfigDict(from_attributes=True)
+
+
+#: `responses=` entries for the OpenAPI schema: every error status an operation can return, with ErrorBody.
+def error_responses(*codes: int) -> dict[int | str, dict[str, Any]]:
+    text = {
+        400: "Bad request",
+        401: "API token missing or wrong",
+        403: "Forbidden (read-only resource)",
+        404: "Not found",
+        409: "Conflict (duplicate name, resource in use)",
+        413: "Upload too large",
+        422: "Invalid input (the field, line or channel at fault is named)",
+        503: "Database busy, retry",
+    }
+    return {c: {"model": ErrorBody, "description": text.get(c, "Error")} for c in codes}

@@ -1,0 +1,49 @@
+"""Schemas of /api/materials: isolator materials and their dynamic properties (paper Table 1 row 5)."""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, Field, StringConstraints
+
+from havlab.api.schemas.common import OrmModel
+
+Name = Annotated[str, StringConstraints(strip_whitespace=True, min_length=1, max_length=200)]
+Origin = Literal["entered", "paper", "fitted"]
+
+
+class MaterialCreate(BaseModel):
+    name: Name
+    thickness_mm: float | None = Field(default=None, gt=0, description="thickness [mm]")
+    mass_kg: float | None = Field(default=None, gt=0, description="isolator mass m5 [kg]")
+    stiffness_n_per_m: float | None = Field(default=None, gt=0, description="isolator stiffness k5 [N/m]")
+    damping_ns_per_m: float | None = Field(default=None, ge=0, description="isolator damping c5 [N s/m]")
+    properties_origin: Origin | None = Field(
+        default=None, description='where the dynamic properties come from; default "entered" when any is given'
+    )
+    notes: str = Field(default="", max_length=10_000)
+
+
+class MaterialUpdate(BaseModel):
+    name: Name | None = None
+    thickness_mm: float | None = Field(default=None, gt=0)
+    mass_kg: float | None = Field(default=None, gt=0)
+    stiffness_n_per_m: float | None = Field(default=None, gt=0)
+    damping_ns_per_m: float | None = Field(default=None, ge=0)
+    properties_origin: Origin | None = None
+    notes: str | None = Field(default=None, max_length=10_000)
+
+
+class MaterialPublic(OrmModel):
+    id: int
+    name: str
+    thickness_mm: float | None
+    mass_kg: float | None
+    stiffness_n_per_m: float | None
+    damping_ns_per_m: float | None
+    properties_origin: str | None
+    notes: str
+    n_recordings: int = Field(default=0, description="recordings made with this material on the handle")
+    created_at: datetime
+    updated_at: datetime

@@ -1,0 +1,200 @@
+"""SQLAlchemy 2 tables (the schema that `migrations/` owns).
+
+Units are in the column names. Timestamps are stored as UTC and read back as timezone-aware UTC datetimes.
+A recording's samples live in `sample_chunks` (float32 chunks and their min/max pyramid, see store/samples.py)
+and its original upload in `recording_files` (zlib-compressed chunks); both cascade with the recording row,
+so a recording, its samples and its file are written and deleted in one transaction.
+"""
+
+from __future__ import annotations
+
+from datetime import UTC, datetime
+from typing import Any
+
+from sqlalchemy import (
+    JSON,
+    BigInteger,
+    Boolean,
+    DateTime,
+    Float,
+    ForeignKey,
+    ForeignKeyConstraint,
+    Integer,
+    LargeBinary,
+    MetaData,
+    String,
+    Text,
+    TypeDecorator,
+    UniqueConstraint,
+)
+from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
+
+NAMING_CONVENTION = {
+    "ix": "ix_%(column_0_label)s",
+    "uq": "uq_%(table_name)s_%(column_0_name)s",
+    "ck": "ck_%(table_name)s_%(constraint_name)s",
+    "fk": "fk_%(table_name)s_%(column_0_name)s_%(referred_table_name)s",
+    "pk": "pk_%(table_name)s",
+}
+
+
+class UTCDateTime(TypeDecorator[datetime]):
+    """DateTime stored as UTC; always returned timezone-aware (SQLite keeps no zone, PostgreSQL timestamptz)."""
+
+    impl = DateTime(timezone=True)
+    cache_ok = True
+
+    def process_bind_param(self, value: datetime | None, dialect: Any) -> datetime | None:
+        if value is None:
+            return None
+        if value.tzinfo is None:
+            value = value.replace(tzinfo=UTC)
+        value = value.astimezone(UTC)
+        return value.replace(tzinfo=None) if dialect.name == "sqlite" else value
+
+    def process_result_value(self, value: datetime | None, dialect: Any) -> datetime | None:
+        if value is None:
+            return None
+        return value.replace(tzinfo=UTC) if value.tzinfo is None else value.astimezone(UTC)
+
+
+def utcnow() -> datetime:
+    return datetime.now(UTC)
+
+
+class Base(DeclarativeBase):
+    metadata = MetaData(naming_convention=NAMING_CONVENTION)
+
+
+class Material(Base):
+    """An isolator material; its dynamic properties (paper Table 1 row 5) stay null until known."""
+
+    __tablename__ = "materials"
+
+    id: Mapped[int] = mapped_column(Integer, primary_key=True)
+    name: Mapped[str] = mapped_column(String(200), unique=True)
+    thickness_mm: Mapped[float | None] = mapped_column(Float)
+    mass_kg: Mapped[float | None] = mapped_column(Float)
+    stiffness_n_per_m: Mapped[float | None] = mapped_column(Float)
+    damping_ns_per_m: Mapped[float | None] = mapped_column(Float)
+    #: where the dynamic properties came from: "entered", "paper", "fitted" (null: none known)
+    properties_origin: Mapped[str | None] = mapped_column(String(20))
+    notes: Mapped[str] = mapped_column(Text, default="")
+    created_at: Mapped[datetime] = mapped_column(UTCDateTime, default=utcnow)
+    updated_at: Mapped[datetime] = mapped_column(UTCDateTime, default=utcnow, onupdate=utcnow)
+
+
+class ParameterSetRow(Base):
+    """A lumped chain (havlab.biodynamics.ParameterSet) as stored; presets are read-only."""
+
+    __tablename__ = "parameter_sets"
+
+    id: Mapped[int] = mapped_column(Integer, primary_key=True)
+    name: Mapped[str] = mapped_column(String(200), unique=True)
+    kind: Mapped[str] = mapped_column(String(10))  # "4dof", "5dof", "custom"
+    segment_names: Mapped[list[str]] = mapped_column(JSON)
+    masses_kg: Mapped[list[float]] = mapped_column(JSON)
+    damping_ns_per_m: Mapped[list[float]] = mapped_column(JSON)
+    stiffness_n_per_m: Mapped[list[float]] = mapped_column(JSON)
+    is_preset: Mapped[bool] = mapped_column(Boolean, default=False)
+    source: Mapped[str] = mapped_column(Text, default="")
+    notes: Mapped[str] = mapped_column(Text, default="")
+    created_at: Mapped[datetime] = mapped_column(UTCDateTime, default=utcnow)
+    updated_at: Mapped[datetime] = mapped_column(UTCDateTime, default=utcnow, onupdate=utcnow)
+
+
+class RecordingRow(Base):
+    """A stored recording: metadata, ride/tool conditions; channels, samples and the file hang off it."""
+
+    __tablename__ = "recordings"
+
+    id: Mapped[int] = mapped_column(Integer, primary_key=True)
+    name: Mapped[str] = mapped_column(String(300), index=True)
+    original_filename: Mapped[str] = mapped_column(String(300))
+    source_format: Mapped[str] = mapped_column(String(10))  # "csv", "lvm", "tdms"
+    sha256: Mapped[str] = mapped_column(String(64), index=True)
+    file_size_bytes: Mapped[int] = mapped_column(BigInteger)
+    sample_rate_hz: Mapped[float] = mapped_column(Float)
+    n_samples: Mapped[int] = mapped_column(BigInteger)
+    duration_s: Mapped[float] = mapped_column(Float)
+    start_time: Mapped[datetime | None] = mapped_column(UTCDateTime)
+    material_id: Mapped[int | None] = mapped_column(ForeignKey("materials.id", ondelete="RESTRICT"), index=True)
+    vehicle_or_tool: Mapped[str] = mapped_column(String(300), default="")
+    speed_kmh: Mapped[float | None] = mapped_column(Float)
+    surface: Mapped[str] = mapped_column(String(300), default="")
+    operator: Mapped[str] = mapped_column(String(300), default="")
+    notes: Mapped[str] = mapped_column(Text, default="")
+    file_metadata: Mapped[dict[str, str]] = mapped_column(JSON, default=dict)
+    created_at: Mapped[datetime] = mapped_column(UTCDateTime, default=utcnow, index=True)
+    updated_at: Mapped[datetime] = mapped_column(UTCDateTime, default=utcnow, onupdate=utcnow)
+
+    material: Mapped[Material | None] = relationship(lazy="joined")
+    channels: Mapped[list[ChannelRow]] = relationship(
+        order_by="ChannelRow.index", cascade="all, delete-orphan", passive_deletes=True, lazy="selectin"
+    )
+
+
+class ChannelRow(Base):
+    """One channel of a recording: unit after conversion, axis, sensor sensitivity, value range."""
+
+    __tablename__ = "recording_channels"
+    __table_args__ = (UniqueConstraint("recording_id", "index", name="uq_recording_channels_recording_index"),)
+
+    id: Mapped[int] = mapped_column(Integer, primary_key=True)
+    recording_id: Mapped[int] = mapped_column(ForeignKey("recordings.id", ondelete="CASCADE"))
+    index: Mapped[int] = mapped_column(Integer)
+    name: Mapped[str] = mapped_column(String(300))
+    unit: Mapped[str] = mapped_column(String(40))
+    axis: Mapped[str | None] = mapped_column(String(10))
+    sensitivity_mv_per_m_per_s2: Mapped[float | None] = mapped_column(Float)
+    min_value: Mapped[float | None] = mapped_column(Float)
+    max_value: Mapped[float | None] = mapped_column(Float)
+    properties: Mapped[dict[str, str]] = mapped_column(JSON, default=dict)
+
+
+class SampleChunk(Base):
+    """Binary samples: level 0 = float32 samples, level >= 1 = interleaved (min, max) float32 pyramid blocks."""
+
+    __tablename__ = "sample_chunks"
+    __table_args__ = (
+        ForeignKeyConstraint(
+            ["recording_id", "channel_index"],
+            ["recording_channels.recording_id", "recording_channels.index"],
+            ondelete="CASCADE",
+            name="fk_sample_chunks_channel",
+        ),
+    )
+
+    recording_id: Mapped[int] = mapped_column(Integer, primary_key=True)
+    channel_index: Mapped[int] = mapped_column(Integer, primary_key=True)
+    level: Mapped[int] = mapped_column(Integer, primary_key=True)
+    chunk_index: Mapped[int] = mapped_column(Integer, primary_key=True)
+    n_values: Mapped[int] = mapped_column(Integer)
+    data: Mapped[bytes] = mapped_column(LargeBinary)
+
+
+class RecordingFile(Base):
+    """The original upload, zlib-compressed in chunks (`raw_size` = uncompressed bytes of the chunk)."""
+
+    __tablename__ = "recording_files"
+
+    recording_id: Mapped[int] = mapped_column(
+        ForeignKey("recordings.id", ondelete="CASCADE"), primary_key=True
+    )
+    chunk_index: Mapped[int] = mapped_column(Integer, primary_key=True)
+    raw_size: Mapped[int] = mapped_column(Integer)
+    data: Mapped[bytes] = mapped_column(LargeBinary)
+
+
+class AnalysisCacheRow(Base):
+    """A cached derived result (JSON) keyed by a hash of its inputs; never the only copy of anything."""
+
+    __tablename__ = "analysis_cache"
+
+    key: Mapped[str] = mapped_column(String(64), primary_key=True)
+    recording_id: Mapped[int | None] = mapped_column(
+        ForeignKey("recordings.id", ondelete="CASCADE"), index=True
+    )
+    kind: Mapped[str] = mapped_column(String(40))
+    result: Mapped[Any] = mapped_column(JSON)
+    created_at: Mapped[datetime] = mapped_column(UTCDateTime, default=utcnow)
