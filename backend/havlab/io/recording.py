@@ -41,6 +41,7 @@ class Recording:
     start_time : UTC start of the first sample, when the file states it
     source_format : "csv", "lvm" or "tdms"
     metadata : file-level header fields (strings)
+    notes : human-readable remarks of the reader (unit not recognised, channels excluded, rate snapped, ...)
     """
 
     channels: tuple[Channel, ...]
@@ -48,6 +49,7 @@ class Recording:
     source_format: str
     start_time: datetime | None = None
     metadata: Mapping[str, str] = field(default_factory=dict)
+    notes: tuple[str, ...] = ()
 
     @property
     def n_samples(self) -> int:

@@ -1,0 +1,65 @@
+"""Format detection from file content (never from the extension alone)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from havlab.io.errors import RecordingError
+
+HEAD_BYTES = 1 << 20  # the sniffed start of a text file; a first line longer than this is refused
+
+_MAGIC: tuple[tuple[bytes, str], ...] = (
+    (b"PK\x03\x04", "a ZIP archive"), (b"PK\x05\x06", "an empty ZIP archive"), (b"\x1f\x8b", "a gzip archive"),
+    (b"BZh", "a bzip2 archive"), (b"\xfd7zXZ\x00", "an xz archive"), (b"7z\xbc\xaf\x27\x1c", "a 7-Zip archive"),
+    (b"%PDF", "a PDF document"), (b"\x89HDF", "an HDF5 file"), (b"TDSh", "a TDMS index file (.tdms_index)"),
+    (b"\xd0\xcf\x11\xe0", "an old Microsoft Office document"), (b"\x89PNG", "a PNG image"),
+    (b"\xff\xd8\xff", "a JPEG image"), (b"RIFF", "a RIFF (WAV/AVI) file"),
+)
+
+
+def sniff_bytes(head: bytes, *, file: str | None) -> str:
+    """"tdms", "lvm" or "csv" from the first bytes of a file; RecordingError for archives and binary data."""
+    if head.startswith(b"TDSm"):
+        return "tdms"
+    for magic, what in _MAGIC:
+        if head.startswith(magic):
+            hint = " (unpack it first)" if "archive" in what else ""
+            raise RecordingError(f"this is {what}, not a recording{hint}; HAVlab reads CSV, LVM and TDMS", file=file)
+    text = decode_head(head, file=file)[0]
+    if not text.strip():
+        raise RecordingError("the file is empty", file=file)
+    if text.lstrip("\ufeff \t\r\n").startswith("LabVIEW Measurement"):
+        return "lvm"
+    return "csv"
+
+
+def decode_head(head: bytes, *, file: str | None) -> tuple[str, str]:
+    """(text, encoding) of the sniffed head (UTF-8, else latin-1); RecordingError when it is binary, not text."""
+    if b"\x00" in head:
+        raise RecordingError("the file is binary (it contains NUL bytes), not a text table, LVM or TDMS file",
+                             file=file)
+    encoding = "utf-8"
+    try:
+        text = head.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        if exc.start >= len(head) - 3:  # a multi-byte character cut at the end of the sniffed block
+            text = head[: exc.start].decode("utf-8")
+        else:
+            text, encoding = head.decode("latin-1"), "latin-1"
+    control = sum(1 for ch in text[:65536] if ord(ch) < 32 and ch not in "\t\r\n\f\v")
+    if control > 0:
+        raise RecordingError(f"the file is binary ({control} control bytes in its first block), not a text table, "
+                             "LVM or TDMS file", file=file)
+    return text, encoding
+
+
+def detect_format(path: str | Path) -> str:
+    """The format of `path` from its content: "tdms" (magic TDSm), "lvm" (first line "LabVIEW Measurement")
+    or "csv" (any other text); RecordingError for empty, binary, compressed or archived files."""
+    p = Path(path)
+    try:
+        with p.open("rb") as fh:
+            head = fh.read(65536)
+    except OSError as exc:
+        raise RecordingError(f"cannot open the file ({exc.strerror})", file=str(p)) from None
+    return sniff_bytes(head, file=str(p))

@@ -1,0 +1,413 @@
+"""NI LabVIEW Measurement files (.lvm, "Write To Measurement File"): `read_lvm(path)` over `parse_lvm(stream)`.
+
+Hand-written because `lvm_read` calls eval() on header fields and writes pickle caches beside the file (unsafe
+for uploads), and `lvmio` 1.0.0 (checked: safe, no eval) parses every cell in Python, far too slow for
+100 MB files. Here the headers are read line by line in Python and each segment's data rows go to the
+pandas C parser through a byte window of the file (no copy of the text).
+
+Handled: file header with `Separator` Tab/Comma and `Decimal_Separator` "."/",", segment headers with
+per-channel `Samples`, `Y_Unit_Label`, `X0`, `Delta_X` (rate snapped per `havlab.io.timebase`), `X_Columns`
+No/One/Multi, a `Notes` line, the `X_Value ... Comment` heading row, several segments (same channels:
+concatenated; other layouts excluded with a note), LabVIEW's "one header only" mode (more rows than
+`Samples`: all rows kept, noted), channels of unequal length and empty cells: the recording holds the
+channels that share the main rate and length (the longest); the others are excluded and listed in
+`notes` and in metadata `excluded.<name>` (with their values when 64 or fewer).
+"""
+
+from __future__ import annotations
+
+import io
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import BinaryIO
+
+import numpy as np
+import pandas as pd
+
+from havlab.io.errors import RecordingError
+from havlab.io.recording import Recording
+from havlab.io.timebase import rate_from_interval
+from havlab.io.units import RawChannel, to_si
+
+MARKER = b"***End_of_Header***"
+_MAX_LINE = 1 << 20
+_MAX_HEADER_LINES = 2000
+_MAX_CHANNELS = 1024
+_SEPARATORS = {"tab": "\t", "comma": ","}
+_BLANK = re.compile(rb"\n[\t, \r]*\n")
+_PANDAS_FIELDS = re.compile(r"Expected (\d+) fields in line (\d+), saw (\d+)")
+
+
+@dataclass
+class _Segment:
+    index: int
+    header: dict[str, list[str]]
+    header_line: int
+    names: list[str]
+    data_start: int
+    data_end: int
+    data_line: int | None  # file line of the first data row (None when not counted yet)
+    columns: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+def read_lvm(path: str | Path, *, sample_rate_hz: float | None = None, sensitivity_mv_per_g: float | None = None,
+             sensitivity_mv_per_m_per_s2: float | None = None, remove_dc: bool = False,
+             name: str | None = None) -> Recording:
+    """Read a LabVIEW Measurement file from `path`; see `parse_lvm`."""
+    p = Path(path)
+    try:
+        fh = p.open("rb")
+    except OSError as exc:
+        raise RecordingError(f"cannot open the file ({exc.strerror})", file=name or str(p)) from None
+    with fh:
+        return parse_lvm(fh, name=name or str(p), sample_rate_hz=sample_rate_hz,
+                         sensitivity_mv_per_g=sensitivity_mv_per_g,
+                         sensitivity_mv_per_m_per_s2=sensitivity_mv_per_m_per_s2, remove_dc=remove_dc)
+
+
+class _Lines:
+    """Line reader over a binary stream that counts lines and knows byte offsets."""
+
+    def __init__(self, stream: BinaryIO, file: str) -> None:
+        self.stream, self.file, self.line = stream, file, 0
+
+    def next(self) -> str | None:
+        raw = self.stream.readline(_MAX_LINE)
+        if not raw:
+            return None
+        self.line += 1
+        if len(raw) == _MAX_LINE and not raw.endswith(b"\n"):
+            raise RecordingError("a header line is longer than 1 MiB", file=self.file, line=self.line)
+        if b"\x00" in raw:
+            raise RecordingError("binary data in the LVM header", file=self.file, line=self.line)
+        try:
+            text = raw.decode("utf-8")
+        except UnicodeDecodeError:
+            text = raw.decode("latin-1")
+        return text.rstrip("\r\n").lstrip("\ufeff")
+
+
+def _key(line: str) -> str:
+    return re.split(r"[\t,]", line, maxsplit=1)[0].strip()
+
+
+def parse_lvm(stream: BinaryIO, *, name: str = "<stream>", sample_rate_hz: float | None = None,
+              sensitivity_mv_per_g: float | None = None, sensitivity_mv_per_m_per_s2: float | None = None,
+              remove_dc: bool = False) -> Recording:
+    """Parse an LVM file from a seekable binary stream into a `Recording` (samples in SI, exact rate).
+
+    Metadata keys: the file-header fields as written ("Writer_Version", "Date", "Time", "Operator", ...),
+    "segments", and "excluded.<channel>" for channels left out. `sample_rate_hz` overrides `Delta_X`.
+    """
+    lines = _Lines(stream, name)
+    first = lines.next()
+    if first is None or not first.startswith("LabVIEW Measurement"):
+        raise RecordingError("the first line is not 'LabVIEW Measurement': not an LVM file", file=name, line=1)
+    header_raw: dict[str, tuple[str, int]] = {}
+    while True:
+        ln = lines.next()
+        if ln is None:
+            raise RecordingError(f"the file header is truncated: no {MARKER.decode()} after line {lines.line}",
+                                 file=name, line=lines.line)
+        if ln.strip("\t, ").startswith(MARKER.decode()):
+            break
+        if lines.line > _MAX_HEADER_LINES:
+            raise RecordingError(f"no {MARKER.decode()} in the first {_MAX_HEADER_LINES} lines", file=name,
+                                 line=lines.line)
+        if ln.strip("\t, "):
+            header_raw.setdefault(_key(ln), (ln, lines.line))
+    sep_name, sep_line = header_raw.get("Separator", ("Separator\tTab", None))
+    sep_value = re.split(r"[\t,]", sep_name, maxsplit=1)[1].strip("\t, ") if re.search(r"[\t,]", sep_name) else ""
+    sep = _SEPARATORS.get(sep_value.lower())
+    if sep is None:
+        raise RecordingError(f"Separator must be Tab or Comma, not {sep_value!r}", file=name, line=sep_line)
+    _check_separator(first, header_raw, sep, sep_value, name)
+    meta: dict[str, str] = {}
+    for key, (ln, _) in header_raw.items():
+        rest = ln[len(key) + 1:] if len(ln) > len(key) else ""
+        meta[key] = rest[:1] if key == "Decimal_Separator" else rest.strip(sep).strip()
+    decimal = meta.get("Decimal_Separator", ".") or "."
+    if decimal not in ".,":
+        raise RecordingError(f"Decimal_Separator must be '.' or ',', not {decimal!r}", file=name,
+                             line=header_raw["Decimal_Separator"][1])
+    x_columns = meta.get("X_Columns", "One").strip().lower()
+    if x_columns not in {"no", "one", "multi"}:
+        raise RecordingError(f"X_Columns must be No, One or Multi, not {meta['X_Columns']!r}", file=name,
+                             line=header_raw["X_Columns"][1])
+
+    segments = _segments(stream, lines, sep, x_columns, name)
+    if not segments:
+        raise RecordingError("the file has a header but no data segment", file=name, line=lines.line)
+    notes: list[str] = []
+    for seg in segments:
+        _read_segment(stream, seg, sep, decimal, x_columns, name)
+    raw, excluded = _combine(segments, decimal, sep, sample_rate_hz, name, notes)
+    meta["segments"] = str(len(segments))
+    meta.update(excluded)
+    rate = raw[0][1]
+    channels, unit_notes = to_si([rc for rc, _ in raw], file=name, sensitivity_mv_per_g=sensitivity_mv_per_g,
+                                 sensitivity_mv_per_m_per_s2=sensitivity_mv_per_m_per_s2, remove_dc=remove_dc)
+    return Recording(channels=channels, sample_rate_hz=rate, source_format="lvm", metadata=meta,
+                     notes=(*notes, *unit_notes))
+
+
+def _check_separator(first: str, header: dict[str, tuple[str, int]], sep: str, sep_value: str, name: str) -> None:
+    """Refuse a Separator declaration that the header lines themselves contradict."""
+    used = [ln[len(k)] for k, (ln, _) in header.items() if len(ln) > len(k)]
+    tail = first[len("LabVIEW Measurement"):][:1]
+    if tail:
+        used.append(tail)
+    other = "," if sep == "\t" else "\t"
+    if used and used.count(other) > used.count(sep):
+        actual = "Tab" if other == "\t" else "Comma"
+        raise RecordingError(f"Separator is declared as {sep_value} but the header lines are separated by "
+                             f"{actual}", file=name, line=header.get("Separator", ("", None))[1])
+
+
+def _segments(stream: BinaryIO, lines: _Lines, sep: str, x_columns: str, name: str) -> list[_Segment]:
+    segs: list[_Segment] = []
+    counted = True  # whether lines.line is the true file line number
+    while True:
+        header: dict[str, list[str]] = {}
+        start_line = lines.line + 1
+        while True:
+            ln = lines.next()
+            if ln is None:
+                if header:
+                    raise RecordingError(f"segment {len(segs) + 1} header is truncated: no {MARKER.decode()}",
+                                         file=name, line=lines.line if counted else None)
+                return segs
+            if ln.strip("\t, ").startswith(MARKER.decode()):
+                break
+            if not ln.strip("\t, \r"):
+                continue
+            if len(header) > _MAX_HEADER_LINES:
+                raise RecordingError("segment header without an end", file=name)
+            parts = ln.split(sep)
+            header[parts[0].strip()] = [p.strip() for p in parts[1:]]
+        if "Channels" not in header and "Samples" not in header:
+            raise RecordingError(f"segment {len(segs) + 1} header has neither Channels nor Samples; "
+                                 f"is Separator right?", file=name, line=start_line if counted else None)
+        pos = stream.tell()
+        heading = lines.next()
+        names: list[str] = []
+        if heading is not None and heading.startswith("X_Value"):
+            names = [p.strip() for p in heading.split(sep)]
+        else:
+            stream.seek(pos)
+            lines.line -= 1 if heading is not None else 0
+        data_start = stream.tell()
+        marker = _find(stream, data_start, MARKER)
+        if marker is None:
+            stream.seek(0, io.SEEK_END)
+            data_end = stream.tell()
+        else:
+            data_end = _last_blank_line(stream, data_start, marker, name, len(segs) + 1)
+        segs.append(_Segment(len(segs) + 1, header, start_line if counted else -1, names, data_start, data_end,
+                             lines.line + 1 if counted else None))
+        if marker is None:
+            return segs
+        stream.seek(data_end)
+        counted = False
+        lines.line = 0
+
+
+def _find(stream: BinaryIO, start: int, needle: bytes, block: int = 1 << 23) -> int | None:
+    """Byte offset of the next `needle` at or after `start` (chunked scan, memory bounded)."""
+    stream.seek(start)
+    offset, carry = start, b""
+    while True:
+        chunk = stream.read(block)
+        if not chunk:
+            return None
+        buf = carry + chunk
+        i = buf.find(needle)
+        if i >= 0:
+            return offset - len(carry) + i
+        carry = buf[-(len(needle) - 1):]
+        offset += len(chunk)
+
+
+def _last_blank_line(stream: BinaryIO, start: int, marker: int, name: str, seg: int) -> int:
+    lo = max(start, marker - (1 << 20))
+    stream.seek(lo)
+    window = b"\n" + stream.read(marker - lo)
+    matches = list(_BLANK.finditer(window))
+    if not matches:
+        raise RecordingError(f"cannot tell where the data of segment {seg} end (no blank line before the next "
+                             "segment header)", file=name)
+    return lo + matches[-1].start()  # offset of the blank line's leading "\n" within the file, minus 1, plus 1
+
+
+class _Window(io.RawIOBase):
+    """Read-only view of bytes [start, end) of a stream, for the pandas C parser."""
+
+    def __init__(self, stream: BinaryIO, start: int, end: int) -> None:
+        self.stream, self.pos, self.end = stream, start, end
+
+    def readable(self) -> bool:
+        return True
+
+    def readinto(self, b: bytearray | memoryview) -> int:  # type: ignore[override]
+        n = min(len(b), self.end - self.pos)
+        if n <= 0:
+            return 0
+        self.stream.seek(self.pos)
+        data = self.stream.read(n)
+        b[: len(data)] = data
+        self.pos += len(data)
+        return len(data)
+
+
+def _line_of(stream: BinaryIO, offset: int) -> int:
+    """1-based file line number at byte `offset` (error path only: counts newlines)."""
+    stream.seek(0)
+    count, left = 0, offset
+    while left > 0:
+        chunk = stream.read(min(left, 1 << 23))
+        if not chunk:
+            break
+        count += chunk.count(b"\n")
+        left -= len(chunk)
+    return count + 1
+
+
+def _layout(seg: _Segment, x_columns: str, name: str) -> tuple[list[str], list[int], int]:
+    """Channel names, their column indexes in a data row, and the number of fields including Comment."""
+    chans = seg.header.get("Channels", [])
+    try:
+        n = int(chans[0]) if chans else 0
+    except ValueError:
+        raise RecordingError(f"Channels {chans[0]!r} is not a number", file=name, line=seg.header_line) from None
+    if n <= 0:
+        n = sum(1 for v in seg.header.get("Samples", []) if v)
+    if not 0 < n <= _MAX_CHANNELS:
+        raise RecordingError(f"segment {seg.index} declares {n} channels (1 to {_MAX_CHANNELS} supported)",
+                             file=name, line=seg.header_line)
+    idx = [2 * k + 1 for k in range(n)] if x_columns == "multi" else [k + 1 for k in range(n)]
+    width = idx[-1] + 2
+    heads = seg.names
+    names = [heads[i] if i < len(heads) and heads[i] else f"channel {k + 1}" for k, i in enumerate(idx)]
+    return names, idx, width
+
+
+def _read_segment(stream: BinaryIO, seg: _Segment, sep: str, decimal: str, x_columns: str, name: str) -> None:
+    names, idx, width = _layout(seg, x_columns, name)
+    if seg.names and len(seg.names) > 1 and len(seg.names) < len(idx) + 1:
+        raise RecordingError(f"the X_Value heading row has {len(seg.names)} fields for {len(idx)} channels; is "
+                             "the Separator declaration right?", file=name,
+                             line=None if seg.data_line is None else seg.data_line - 1)
+    cols = [f"c{i}" for i in range(width)]
+    handle = io.BufferedReader(_Window(stream, seg.data_start, seg.data_end), 1 << 20)
+    try:
+        # all fields named (no usecols): rows may omit the trailing Comment field, which pandas then fills
+        df = pd.read_csv(handle, sep=sep, decimal=decimal, engine="c", header=None, names=cols,
+                         dtype=dict.fromkeys((cols[i] for i in idx), np.float64),
+                         skip_blank_lines=False, index_col=False, encoding="latin-1")
+    except pd.errors.EmptyDataError:
+        df = pd.DataFrame({cols[i]: np.empty(0) for i in idx})
+    except pd.errors.ParserError as exc:
+        m = _PANDAS_FIELDS.search(str(exc))
+        line = None
+        if m:
+            line = _line_of(stream, seg.data_start) + int(m.group(2)) - 1
+        raise RecordingError(f"a data row has more fields than segment {seg.index} has channels ({exc})"
+                             if not m else f"a data row has {m.group(3)} fields; segment {seg.index} has "
+                             f"{len(idx)} channels ({width} fields with X and Comment)", file=name,
+                             line=line) from None
+    except (ValueError, TypeError):
+        _locate_bad(stream, seg, sep, decimal, cols, idx, names, name)
+        raise
+    for k, c in enumerate(cols[i] for i in idx):
+        values = df[c].to_numpy(dtype=np.float64)
+        finite = np.isfinite(values)
+        valid = np.flatnonzero(finite)
+        length = int(valid[-1]) + 1 if valid.size else 0
+        holes = np.flatnonzero(~finite[:length])
+        if holes.size:
+            line = _line_of(stream, seg.data_start) + int(holes[0])
+            raise RecordingError("an empty cell or NaN/Inf inside the channel's samples", file=name, line=line,
+                                 channel=names[k])
+        seg.columns[names[k]] = values[:length]
+
+
+def _locate_bad(stream: BinaryIO, seg: _Segment, sep: str, decimal: str, cols: list[str], idx: list[int],
+                names: list[str], name: str) -> None:
+    handle = io.BufferedReader(_Window(stream, seg.data_start, seg.data_end), 1 << 20)
+    df = pd.read_csv(handle, sep=sep, engine="c", header=None, names=cols, dtype=str, skip_blank_lines=False,
+                     index_col=False, encoding="latin-1")
+    for k, i in enumerate(idx):
+        col = df[cols[i]]
+        text = col.str.replace(",", ".", regex=False) if decimal == "," else col
+        bad = np.flatnonzero((col.notna() & pd.to_numeric(text, errors="coerce").isna()).to_numpy())
+        if bad.size:
+            line = _line_of(stream, seg.data_start) + int(bad[0])
+            hint = " (check Decimal_Separator)" if decimal == "." and "," in str(col.iloc[bad[0]]) else ""
+            raise RecordingError(f"{col.iloc[bad[0]]!r} is not a number{hint}", file=name, line=line,
+                                 channel=names[k]) from None
+
+
+def _per_channel(seg: _Segment, key: str, k: int) -> str:
+    vals = seg.header.get(key, [])
+    return vals[k] if k < len(vals) else ""
+
+
+def _combine(segments: list[_Segment], decimal: str, sep: str, sample_rate_hz: float | None, name: str,
+             notes: list[str]) -> tuple[list[tuple[RawChannel, float]], dict[str, str]]:
+    """Concatenate same-layout segments, then keep the channels sharing the main rate and length."""
+    layouts = []
+    for seg in segments:
+        layout = []
+        for k, ch in enumerate(seg.columns):
+            dx = _per_channel(seg, "Delta_X", k)
+            if sample_rate_hz is not None:
+                rate = float(sample_rate_hz)
+            elif not dx:
+                raise RecordingError("no Delta_X for the channel; give sample_rate_hz", file=name, channel=ch)
+            else:
+                rate, snapped = rate_from_interval(dx, file=name, line=None, channel=ch)
+                if snapped and seg.index == 1:
+                    notes.append(f"channel {ch!r}: Delta_X {dx} s taken as {rate:.10g} Hz (nearest clock rate "
+                                 "within the printed digits)")
+            layout.append((ch, _per_channel(seg, "Y_Unit_Label", k), rate))
+        layouts.append(tuple(layout))
+    if sample_rate_hz is not None:
+        notes.append(f"sample rate {float(sample_rate_hz):.10g} Hz given by the user; Delta_X ignored")
+    main = layouts[0]
+    used = [s for s, lay in zip(segments, layouts, strict=True) if lay == main]
+    for s, lay in zip(segments, layouts, strict=True):
+        if lay != main:
+            notes.append(f"segment {s.index} has other channels or rates than segment 1 and was excluded")
+    channels: list[tuple[RawChannel, float]] = []
+    for k, (ch, unit, rate) in enumerate(main):
+        samples = np.concatenate([s.columns[ch] for s in used]) if len(used) > 1 else used[0].columns[ch]
+        declared = sum(int(_per_channel(s, "Samples", k) or 0) for s in used)
+        props = {"X0": _per_channel(used[0], "X0", k), "Delta_X": _per_channel(used[0], "Delta_X", k),
+                 "Samples": _per_channel(used[0], "Samples", k)}
+        if declared and declared != samples.size:
+            notes.append(f"channel {ch!r}: the header states {declared} samples, the file holds {samples.size} "
+                         "(LabVIEW's one-header-only mode appends later writes); all rows kept")
+        channels.append((RawChannel(ch, unit, samples, {k2: v for k2, v in props.items() if v}), rate))
+    if len(used) > 1:
+        notes.append(f"{len(used)} segments concatenated")
+    if not channels or all(rc.samples.size == 0 for rc, _ in channels):
+        raise RecordingError("the file holds no samples", file=name)
+    groups: dict[tuple[float, int], list[int]] = {}
+    for i, (rc, rate) in enumerate(channels):
+        groups.setdefault((rate, rc.samples.size), []).append(i)
+    key = max(groups, key=lambda g: (g[1], len(groups[g])))
+    excluded: dict[str, str] = {}
+    for g, members in groups.items():
+        if g == key:
+            continue
+        for i in members:
+            rc, rate = channels[i]
+            values = ", ".join(f"{v:.10g}" for v in rc.samples) if rc.samples.size <= 64 else "not listed"
+            excluded[f"excluded.{rc.name}"] = f"{rc.samples.size} samples at {rate:.10g} Hz, unit " \
+                                              f"{rc.unit!r}: {values}"
+            notes.append(f"channel {rc.name!r} excluded: {rc.samples.size} samples at {rate:.10g} Hz, unlike the "
+                         f"main {key[1]} samples at {key[0]:.10g} Hz")
+    if key[1] < 2:
+        raise RecordingError("at least 2 samples per channel are needed", file=name)
+    return [channels[i] for i in groups[key]], excluded

@@ -1,0 +1,144 @@
+"""NI TDMS files through nptdms: `read_tdms(path)`.
+
+One group forms the recording: the `group` asked for, else the first group with waveform data (channels with
+samples). Its non-empty channels must share one rate (`wf_increment`, snapped to 51200/n within double
+rounding) or the file is refused. DAQmx raw data are scaled by nptdms (NI_Scale properties). Units from
+`unit_string`, else `NI_UnitDescription`. `wf_start_time` -> `Recording.start_time` (UTC).
+
+Memory: the file is opened in streaming mode (`TdmsFile.open`) and each channel is read once, straight into
+its float64 array; the file's data never sit in memory twice (only one channel's raw values at a time).
+"""
+
+from __future__ import annotations
+
+import struct
+import warnings
+from datetime import UTC, datetime, timedelta
+from pathlib import Path
+
+import numpy as np
+from nptdms import TdmsFile
+
+from havlab.io.errors import RecordingError
+from havlab.io.recording import Recording
+from havlab.io.timebase import snap_rate
+from havlab.io.units import RawChannel, to_si
+
+_RATE_REL_TOL = 1e-9  # wf_increment is a double of 1/rate: snap within double-rounding only
+
+
+def _prop_str(value: object) -> str:
+    if isinstance(value, np.datetime64):
+        return str(value.astype("datetime64[us]")) + "Z"
+    return str(value)
+
+
+def _start(value: object) -> datetime | None:
+    if isinstance(value, np.datetime64):
+        us = value.astype("datetime64[us]").astype(np.int64)
+        return datetime(1970, 1, 1, tzinfo=UTC) + timedelta(microseconds=int(us))
+    return None
+
+
+def read_tdms(path: str | Path, *, group: str | None = None, sample_rate_hz: float | None = None,
+              sensitivity_mv_per_g: float | None = None, sensitivity_mv_per_m_per_s2: float | None = None,
+              remove_dc: bool = False, name: str | None = None) -> Recording:
+    """Read one group of a TDMS file into a `Recording` (samples in SI, exact rate [Hz]).
+
+    Metadata keys: file properties as "file.<key>", group properties "group.<key>", "group", "groups"
+    (all group names, "|"-joined), and "other_group.<name>" summaries (e.g. a static value channel).
+    """
+    p = Path(path)
+    shown = name or str(p)
+    try:
+        with p.open("rb") as fh:
+            magic = fh.read(4)
+    except OSError as exc:
+        raise RecordingError(f"cannot open the file ({exc.strerror})", file=shown) from None
+    if magic != b"TDSm":
+        raise RecordingError("not a TDMS file (it does not start with 'TDSm')", file=shown)
+    notes: list[str] = []
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            with TdmsFile.open(p) as tdms:
+                rec = _read_group(tdms, group, shown, sample_rate_hz, notes)
+        except RecordingError:
+            raise
+        except (ValueError, KeyError, EOFError, struct.error, OSError, IndexError) as exc:
+            raise RecordingError(f"the TDMS file is damaged or truncated ({type(exc).__name__}: {exc})",
+                                 file=shown) from None
+    for w in caught:
+        notes.append(f"nptdms: {w.message}")
+    raw, rate, start, meta = rec
+    channels, unit_notes = to_si(raw, file=shown, sensitivity_mv_per_g=sensitivity_mv_per_g,
+                                 sensitivity_mv_per_m_per_s2=sensitivity_mv_per_m_per_s2, remove_dc=remove_dc)
+    return Recording(channels=channels, sample_rate_hz=rate, source_format="tdms", start_time=start,
+                     metadata=meta, notes=(*notes, *unit_notes))
+
+
+def _read_group(tdms: TdmsFile, group: str | None, shown: str, sample_rate_hz: float | None, notes: list[str]
+                ) -> tuple[list[RawChannel], float, datetime | None, dict[str, str]]:
+    groups = tdms.groups()
+    names = [g.name for g in groups]
+    if group is not None:
+        if group not in names:
+            raise RecordingError(f"no group {group!r}; groups are {names}", file=shown)
+        chosen = tdms[group]
+    else:
+        with_data = [g for g in groups if any(len(c) > 0 for c in g.channels())]
+        if not with_data:
+            raise RecordingError(f"no group holds samples (groups: {names})", file=shown)
+        chosen = with_data[0]
+    meta = {f"file.{k}": _prop_str(v) for k, v in tdms.properties.items()}
+    meta.update({f"group.{k}": _prop_str(v) for k, v in chosen.properties.items()})
+    meta["group"] = chosen.name
+    meta["groups"] = "|".join(names)
+    for g in groups:
+        if g.name != chosen.name:
+            for c in g.channels():
+                props = ", ".join(f"{k}={_prop_str(v)}" for k, v in c.properties.items()
+                                  if k in {"unit_string", "Value", "wf_increment"})
+                meta[f"other_group.{g.name}/{c.name}"] = f"{len(c)} samples" + (f"; {props}" if props else "")
+    chans = [c for c in chosen.channels() if len(c) > 0]
+    if not chans:
+        raise RecordingError(f"group {chosen.name!r} holds no samples", file=shown)
+    for c in chosen.channels():
+        if len(c) == 0:
+            notes.append(f"channel {c.name!r} of group {chosen.name!r} holds no samples and was left out")
+    rates: dict[str, float | None] = {}
+    for c in chans:
+        inc = c.properties.get("wf_increment")
+        rates[c.name] = None if inc is None or float(inc) <= 0 else 1.0 / float(inc)
+    if sample_rate_hz is not None:
+        rate = float(sample_rate_hz)
+        notes.append(f"sample rate {rate:.10g} Hz given by the user; wf_increment ignored")
+    else:
+        missing = [n for n, r in rates.items() if r is None]
+        if missing:
+            raise RecordingError(f"no wf_increment (sample interval) for channel(s) {missing}; give sample_rate_hz",
+                                 file=shown, channel=missing[0])
+        distinct = sorted({snap_rate(r, _RATE_REL_TOL)[0] for r in rates.values() if r is not None})
+        if len(distinct) > 1:
+            listing = ", ".join(f"{n!r} {snap_rate(r, _RATE_REL_TOL)[0]:.10g} Hz" for n, r in rates.items() if r)
+            raise RecordingError(f"group {chosen.name!r} holds channels at different sample rates ({listing}); "
+                                 "a recording has one rate", file=shown, channel=chans[-1].name)
+        rate = distinct[0]
+    lengths = {c.name: len(c) for c in chans}
+    n = min(lengths.values())
+    if len(set(lengths.values())) > 1:
+        notes.append(f"channels of group {chosen.name!r} differ in length ({lengths}); all cut to {n} samples")
+    raw: list[RawChannel] = []
+    start: datetime | None = None
+    for c in chans:
+        data = c.read_data(0, n) if n < len(c) else c.read_data()
+        samples = np.asarray(data, dtype=np.float64)
+        if not np.all(np.isfinite(samples)):
+            i = int(np.flatnonzero(~np.isfinite(samples))[0])
+            raise RecordingError(f"sample {i} is not a finite number", file=shown, channel=c.name)
+        unit = str(c.properties.get("unit_string") or c.properties.get("NI_UnitDescription") or "")
+        props = {k: _prop_str(v) for k, v in c.properties.items() if not k.startswith("NI_Scale[")}
+        raw.append(RawChannel(c.name, unit, samples, props))
+        if start is None:
+            start = _start(c.properties.get("wf_start_time"))
+    return raw, rate, start, meta

@@ -1,0 +1,116 @@
+"""Sample rate from a time column or a printed sampling interval, and the rules for snapping it.
+
+Rules (documented in docs and the readers' notes):
+- Time must strictly increase. A step that differs from the mean step by more than the jitter tolerance,
+  1 % of the mean step plus one unit of the time's printed resolution (rounding of the printed timestamps
+  moves a difference by up to one unit), makes the time column non-uniform: an error naming the line.
+  A DAQ clock is uniform to far better than 1 %, so larger steps mean dropped samples or an irregular
+  (phone / Bluetooth IMU) stream; the user then passes `sample_rate_hz` (time column ignored) or
+  `resample=True` (linear interpolation onto a uniform grid).
+- The rate estimated from printed values (a time column or LVM `Delta_X`) is snapped to an exact "clock"
+  rate when that rate lies within the uncertainty of the printed digits: first the NI DSA family
+  51200/n Hz (n = 1..1024; NI 9234: 51.2 kS/s / n), then whole hertz. `Delta_X 0.000977` (6 decimals,
+  +-5e-7 s) gives 1023.5 +- 0.5 Hz, so 1024 Hz = 51200/50; `Delta_X 1.953125E-5` gives exactly 51200 Hz.
+  A value outside every candidate's interval is kept as measured (never rounded).
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+from havlab.io.errors import RecordingError
+
+NI_BASE_RATE_HZ = 51200.0
+JITTER_TOLERANCE = 0.01  # fraction of the mean step
+_NUMBER = re.compile(r"^\s*[-+]?(?:\d+)?(?:[.,](?P<frac>\d*))?(?:[eE](?P<exp>[-+]?\d+))?\s*$")
+
+
+def printed_resolution(text: str) -> float | None:
+    """Size of the last printed digit of a number written as text ("0.000977" -> 1e-6, "3,906250E-5" -> 1e-11)."""
+    m = _NUMBER.match(text)
+    if not m:
+        return None
+    frac = m.group("frac") or ""
+    exp = int(m.group("exp") or 0)
+    return 10.0 ** (exp - len(frac))
+
+
+def snap_rate(rate_hz: float, rel_uncertainty: float) -> tuple[float, bool]:
+    """The exact clock rate (51200/n, else whole Hz) within `rate_hz * rel_uncertainty`, else `rate_hz` itself.
+
+    Returns (rate, snapped). `rel_uncertainty` is floored at 1e-12 (double rounding of 1/dt).
+    """
+    tol = rate_hz * max(rel_uncertainty, 1e-12)
+    n = NI_BASE_RATE_HZ / rate_hz
+    candidates = []
+    for k in (np.floor(n), np.ceil(n)):
+        if 1 <= k <= 1024:
+            candidates.append(NI_BASE_RATE_HZ / k)
+    candidates.append(float(round(rate_hz)))
+    best = min((c for c in candidates if c > 0), key=lambda c: abs(c - rate_hz), default=None)
+    for c in candidates:  # 51200/n first when within tolerance
+        if c > 0 and abs(c - rate_hz) <= tol:
+            return c, c != rate_hz
+    if best is not None and abs(best - rate_hz) <= tol:
+        return best, best != rate_hz
+    return rate_hz, False
+
+
+def rate_from_interval(text: str, *, file: str | None, line: int | None, channel: str | None = None
+                       ) -> tuple[float, bool]:
+    """Sample rate [Hz] from a printed sampling interval such as LVM `Delta_X` (decimal point or comma)."""
+    try:
+        dt = float(text.strip().replace(",", "."))
+    except ValueError:
+        raise RecordingError(f"Delta_X {text!r} is not a number", file=file, line=line, channel=channel) from None
+    if not np.isfinite(dt) or dt <= 0:
+        raise RecordingError(f"Delta_X must be a positive time step in s, not {text!r}", file=file, line=line,
+                             channel=channel)
+    res = printed_resolution(text.replace(",", ".")) or 0.0
+    return snap_rate(1.0 / dt, 0.5 * res / dt)
+
+
+def rate_from_time(t_s: np.ndarray, *, resolution_s: float, file: str | None, first_line: int | None,
+                   column: str, check_uniform: bool = True) -> tuple[float, bool]:
+    """Sample rate [Hz] from a time column [s]; checks the time strictly increases and (optionally) is uniform.
+
+    `first_line` is the file line of t_s[0] (rows are assumed one per line). Returns (rate, snapped).
+    """
+    n = t_s.size
+    if n < 2:
+        raise RecordingError("at least 2 samples are needed to know the sample rate", file=file,
+                             line=first_line, channel=column)
+    dt = np.diff(t_s)
+    bad = np.flatnonzero(~(dt > 0))
+    if bad.size:
+        i = int(bad[0])
+        word = "repeats" if dt[i] == 0 else "goes backwards"
+        raise RecordingError(f"time {word} ({t_s[i + 1]:.9g} s after {t_s[i]:.9g} s); time must strictly increase",
+                             file=file, line=None if first_line is None else first_line + i + 1, channel=column)
+    span = float(t_s[-1] - t_s[0])
+    mean_dt = span / (n - 1)
+    if check_uniform:
+        tol = JITTER_TOLERANCE * mean_dt + resolution_s
+        dev = np.abs(dt - mean_dt)
+        off = np.flatnonzero(dev > tol)
+        if off.size:
+            i = int(off[0])
+            raise RecordingError(
+                f"time is not uniformly sampled: step {dt[i] * 1e3:.6g} ms against a mean of {mean_dt * 1e3:.6g} ms "
+                f"(tolerance +-{tol * 1e3:.3g} ms; steps range {dt.min() * 1e3:.6g}-{dt.max() * 1e3:.6g} ms). "
+                "Pass sample_rate_hz to ignore the time column, or resample=True to interpolate onto a uniform grid",
+                file=file, line=None if first_line is None else first_line + i + 1, channel=column)
+    return snap_rate(1.0 / mean_dt, (resolution_s + 1e-15) / span)
+
+
+def resample_uniform(t_s: np.ndarray, columns: list[np.ndarray], rate_hz: float) -> tuple[list[np.ndarray], int]:
+    """Linear interpolation of `columns` sampled at times `t_s` [s] onto t0 + k / rate_hz, k = 0..n-1.
+
+    Linear interpolation attenuates content near the Nyquist frequency of the irregular stream; it is what
+    phone and IMU apps' own exports do. Returns the resampled columns and n.
+    """
+    n = int(np.floor((t_s[-1] - t_s[0]) * rate_hz + 1e-9)) + 1
+    grid = t_s[0] + np.arange(n) / rate_hz
+    return [np.interp(grid, t_s, c) for c in columns], n

@@ -1,0 +1,152 @@
+"""Units of recorded channels: parsing from column names and conversion to SI (acceleration in m/s^2).
+
+Conversions: 1 g = 9.80665 m/s^2 (standard gravity, ISO 80000-3 / CGPM 1901); a voltage channel becomes
+acceleration through the sensor sensitivity, a [m/s^2] = u [mV] / S [mV/(m/s^2)] = u [mV] * g / S [mV/g].
+A unit that is not recognised stays as written and is reported in the recording's notes.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from havlab.io.errors import RecordingError
+from havlab.io.recording import ACCELERATION_UNIT, Channel
+
+STANDARD_GRAVITY_M_PER_S2 = 9.80665
+
+# canonical unit -> spellings seen in CSV headers, LVM Y_Unit_Label, TDMS unit_string / NI_UnitDescription
+_SPELLINGS: dict[str, tuple[str, ...]] = {
+    "m/s^2": ("m/s^2", "m/s2", "m/s²", "m/s**2", "m s^-2", "m s-2", "m*s^-2", "ms^-2", "ms-2", "m/sec^2",
+              "m/sec2", "m/s/s", "mps2", "meters/second^2", "metres/second^2", "m/(s^2)"),
+    "g": ("g", "gn", "g0", "g-force", "gee"),
+    "V": ("v", "volt", "volts"),
+    "mV": ("mv", "millivolt", "millivolts"),
+    "N": ("n", "newton", "newtons"),
+    "m/s": ("m/s", "mps", "m s^-1"),
+    "m": ("m", "meter", "meters", "metre", "metres"),
+    "mm": ("mm",),
+    "s": ("s", "sec", "second", "seconds"),
+    "ms": ("ms", "msec", "millisecond", "milliseconds"),
+    "us": ("us", "µs", "μs", "microsecond", "microseconds"),
+    "Hz": ("hz",),
+    "deg": ("deg", "°", "degree", "degrees"),
+    "degF": ("°f", "degf", "deg f"),
+    "degC": ("°c", "degc", "deg c"),
+    "Pa": ("pa", "pascal", "pascals"),
+}
+_LOOKUP = {s.lower(): canon for canon, spellings in _SPELLINGS.items() for s in spellings}
+ACCELERATION_UNITS = frozenset({"m/s^2", "g"})
+VOLTAGE_UNITS = frozenset({"V", "mV"})
+_MV_PER_UNIT = {"V": 1000.0, "mV": 1.0}
+
+_NAME_UNIT = re.compile(r"^(?P<name>.*?)\s*(?:\[(?P<u1>[^\[\]]*)\]|\((?P<u2>[^()]*)\))\s*$")
+_AXIS = re.compile(r"^(?:(?P<pre>[a-z]*?)[\s_\-.:]*)?(?P<axis>[xyz])$")
+_AXIS_PREFIXES = frozenset({"", "a", "acc", "accel", "acceleration", "gf", "g", "f", "ch", "axis", "accx"})
+
+
+def normalize_unit(unit: str | None) -> str | None:
+    """Canonical spelling of a unit ("m/s2" -> "m/s^2", "Volts" -> "V"), or None when not recognised."""
+    if unit is None:
+        return None
+    key = re.sub(r"\s+", " ", unit.strip()).lower()
+    return _LOOKUP.get(key) or _LOOKUP.get(key.replace(" ", ""))
+
+
+def split_name_unit(header: str) -> tuple[str, str]:
+    """Split a column header "ax [m/s^2]" / "Y (g)" / "Voltage_0 (V)" into (name, unit as written).
+
+    A header without a bracketed suffix gives unit "". A bracket that is not a unit but a label, such as
+    "Excitation (Trigger)", is split all the same; the unknown unit is reported later by `to_si`.
+    """
+    text = header.strip()
+    m = _NAME_UNIT.match(text)
+    if not m or not m.group("name"):
+        return text, ""
+    unit = m.group("u1") if m.group("u1") is not None else m.group("u2")
+    return m.group("name").strip(), unit.strip()
+
+
+def infer_axis(name: str) -> str | None:
+    """"x"/"y"/"z" from names such as "x", "ax", "accel_x", "gFx", "Acc Z"; None otherwise."""
+    m = _AXIS.match(name.strip().lower())
+    if m and (m.group("pre") or "") in _AXIS_PREFIXES:
+        return m.group("axis")
+    return None
+
+
+@dataclass
+class RawChannel:
+    """A channel as read from a file, before unit conversion (samples float64, unit as written)."""
+
+    name: str
+    unit: str
+    samples: np.ndarray
+    properties: dict[str, str] = field(default_factory=dict)
+
+
+def check_sensitivity(sensitivity_mv_per_g: float | None, sensitivity_mv_per_m_per_s2: float | None,
+                      *, file: str | None) -> float | None:
+    """Sensitivity in mV/(m/s^2) from either form (None when neither is given); refuses both or <= 0."""
+    if sensitivity_mv_per_g is not None and sensitivity_mv_per_m_per_s2 is not None:
+        raise RecordingError("give the sensitivity either in mV/g or in mV/(m/s^2), not both", file=file)
+    if sensitivity_mv_per_g is not None:
+        value, unit = float(sensitivity_mv_per_g), "mV/g"
+        per_si = value / STANDARD_GRAVITY_M_PER_S2
+    elif sensitivity_mv_per_m_per_s2 is not None:
+        value, unit = float(sensitivity_mv_per_m_per_s2), "mV/(m/s^2)"
+        per_si = value
+    else:
+        return None
+    if not np.isfinite(value) or value <= 0:
+        raise RecordingError(f"the sensor sensitivity must be a positive number, not {value} {unit}", file=file)
+    return per_si
+
+
+def to_si(raw: list[RawChannel], *, file: str | None, sensitivity_mv_per_g: float | None = None,
+          sensitivity_mv_per_m_per_s2: float | None = None, remove_dc: bool = False,
+          ) -> tuple[tuple[Channel, ...], list[str]]:
+    """Convert channels to SI: g -> m/s^2, V/mV -> m/s^2 with a sensitivity; optional DC removal.
+
+    Returns the channels and human-readable notes (unknown units, voltage left unconverted, DC removed).
+    `remove_dc` subtracts the mean of every acceleration channel (after conversion) [m/s^2].
+    """
+    sens = check_sensitivity(sensitivity_mv_per_g, sensitivity_mv_per_m_per_s2, file=file)
+    notes: list[str] = []
+    out: list[Channel] = []
+    for rc in raw:
+        props = dict(rc.properties)
+        samples = np.asarray(rc.samples, dtype=np.float64)
+        canon = normalize_unit(rc.unit)
+        unit = canon or rc.unit.strip()
+        if rc.unit.strip():
+            props.setdefault("source_unit", rc.unit)
+        if canon is None and rc.unit.strip():
+            notes.append(f"channel {rc.name!r}: unit {rc.unit!r} is not recognised and is kept as written")
+        if canon == "g":
+            samples = samples * STANDARD_GRAVITY_M_PER_S2
+            unit = ACCELERATION_UNIT
+            props["conversion"] = f"g x {STANDARD_GRAVITY_M_PER_S2} m/s^2"
+        elif canon in VOLTAGE_UNITS:
+            if sens is None:
+                notes.append(f"channel {rc.name!r} is in {canon}: give a sensor sensitivity (mV/g or mV/(m/s^2)) "
+                             "to convert it to acceleration")
+            else:
+                samples = samples * (_MV_PER_UNIT[canon] / sens)
+                unit = ACCELERATION_UNIT
+                props["conversion"] = f"{canon} / {sens:.6g} mV/(m/s^2)"
+        if remove_dc and unit == ACCELERATION_UNIT and samples.size:
+            mean = float(samples.mean())
+            samples = samples - mean
+            props["dc_removed_m_per_s2"] = repr(mean)
+        out.append(Channel(name=rc.name, unit=unit, samples=samples, axis=infer_axis(rc.name), properties=props))
+    if sens is not None and not any(normalize_unit(rc.unit) in VOLTAGE_UNITS for rc in raw):
+        notes.append("a sensor sensitivity was given but no channel is in V or mV: it was not used")
+    if remove_dc:
+        if any(c.unit == ACCELERATION_UNIT for c in out):
+            notes.append("DC offset (mean) removed from the acceleration channels")
+        else:
+            notes.append("DC removal asked for, but no channel is in acceleration units")
+    return tuple(out), notes
