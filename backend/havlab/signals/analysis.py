@@ -1,0 +1,242 @@
+"""One pass over a recording: amplitude metrics, Wh weighting, spectra, third-octave bands, a_hv and A(8).
+
+The single "analyse a recording" implementation shared by the `havlab analyze` command and the analysis service.
+`analyse_chunks` streams chunks of shape (n_channels, m) (memory stays bounded by the chunk and Welch segment
+sizes, whatever the recording length); `analyse_recording` feeds it from an in-memory recording.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from havlab.signals.exposure import REFERENCE_DURATION_S, ExposureAssessment, assess_exposure
+from havlab.signals.metrics import SignalStats, vector_sum
+from havlab.signals.spectra import (
+    HAND_ARM_BAND_MAX_HZ,
+    HAND_ARM_BAND_MIN_HZ,
+    Spectrum,
+    ThirdOctaveBands,
+    WelchAccumulator,
+    default_nperseg,
+    third_octave_bands,
+    third_octave_rms,
+)
+from havlab.signals.weighting import WeightingError, WhFilter
+
+ACCELERATION_UNIT = "m/s^2"
+DEFAULT_CHUNK_SAMPLES = 1 << 20
+_WELCH_BATCH_ELEMENTS = 1 << 21  # samples per FFT batch (all channels): bounds the Welch working memory
+
+
+class ChannelLike(Protocol):
+    name: str
+    unit: str
+    samples: np.ndarray
+    axis: str | None
+
+
+class RecordingLike(Protocol):
+    """What `analyse_recording` needs (havlab.io.Recording satisfies it)."""
+
+    @property
+    def channels(self) -> Sequence[ChannelLike]: ...
+
+    @property
+    def sample_rate_hz(self) -> float: ...
+
+
+@dataclass(frozen=True)
+class ChannelAnalysis:
+    """Figures of one acceleration channel [m/s^2]; weighted_* are None when Wh cannot be applied."""
+
+    name: str
+    axis: str | None
+    rms_m_per_s2: float
+    peak_m_per_s2: float
+    crest_factor: float
+    mtvv_m_per_s2: float | None
+    weighted_rms_m_per_s2: float | None
+    weighted_peak_m_per_s2: float | None
+    weighted_crest_factor: float | None
+    weighted_mtvv_m_per_s2: float | None
+    band_rms_m_per_s2: np.ndarray  # unweighted third-octave band RMS, NaN above Nyquist
+    band_weighted_rms_m_per_s2: np.ndarray  # Wh-weighted band RMS (spectral |Wh|^2), NaN above Nyquist
+    psd: Spectrum  # Welch PSD [(m/s^2)^2/Hz]
+    amplitude: Spectrum  # RMS-averaged amplitude spectrum [m/s^2 peak] over the same segments
+
+
+@dataclass(frozen=True)
+class RecordingAnalysis:
+    """Result of `analyse_chunks`: per-channel figures, bands, and the three-axis exposure when available."""
+
+    sample_rate_hz: float
+    n_samples: int
+    duration_s: float
+    channels: tuple[ChannelAnalysis, ...]
+    skipped_channels: Mapping[str, str]  # name -> reason (not acceleration)
+    bands: ThirdOctaveBands
+    weighting_note: str | None  # why weighted values are missing, when they are
+    axes_for_a_hv: tuple[str, ...] | None  # channel names used for the vector sum (x, y, z order)
+    a_hv_m_per_s2: float | None
+    exposure: ExposureAssessment | None
+
+    def channel(self, name: str) -> ChannelAnalysis:
+        for c in self.channels:
+            if c.name == name:
+                return c
+        raise KeyError(f"no analysed channel {name!r}; analysed channels are {[c.name for c in self.channels]}")
+
+
+def _pick_axes(names: Sequence[str], axes: Sequence[str | None]) -> tuple[tuple[int, ...] | None, str | None]:
+    by_axis = {a.lower(): i for i, a in enumerate(axes) if a}
+    if all(a in by_axis for a in "xyz"):
+        return tuple(by_axis[a] for a in "xyz"), None
+    if len(names) == 3:
+        return (0, 1, 2), None
+    return None, (
+        f"a_hv needs three acceleration axes (x, y, z); the recording has {len(names)} acceleration channel(s)"
+        " without x/y/z axis labels"
+    )
+
+
+def analyse_chunks(
+    chunks: Iterable[np.ndarray],
+    *,
+    fs: float,
+    n_samples: int,
+    channel_names: Sequence[str],
+    channel_axes: Sequence[str | None] | None = None,
+    exposure_s: float = REFERENCE_DURATION_S,
+    band_min_hz: float = HAND_ARM_BAND_MIN_HZ,
+    band_max_hz: float = HAND_ARM_BAND_MAX_HZ,
+    nperseg: int | None = None,
+    mtvv_window_s: float = 1.0,
+) -> RecordingAnalysis:
+    """Analyse acceleration channels [m/s^2] streamed as chunks (n_channels, m) sampled at `fs` [Hz].
+
+    Unweighted and Wh-weighted RMS / peak / crest factor / MTVV (ISO 5349-1 Annex A, ISO 2631-1 eq. 3), Welch PSD
+    and amplitude spectrum, third-octave band RMS (IEC 61260-1 base 10, spectral integration), and for three axes
+    a_hv (ISO 5349-1 eq. 1) with A(8), minutes to EAV/ELV and HSE points for a daily exposure of `exposure_s` [s].
+    Wh needs fs >= 5 kHz; below that the weighted values are None and `weighting_note` says why.
+    """
+    n_ch = len(channel_names)
+    axes = list(channel_axes) if channel_axes is not None else [None] * n_ch
+    if n_ch == 0:
+        raise ValueError("the recording has no acceleration channel to analyse")
+    try:
+        wh: WhFilter | None = WhFilter(fs=fs)
+        note = None
+    except WeightingError as err:
+        wh, note = None, str(err)
+    nper = nperseg or default_nperseg(fs=fs, n_samples=n_samples)
+    batch = max(1, _WELCH_BATCH_ELEMENTS // (nper * n_ch))
+    welch = WelchAccumulator(n_ch, fs=fs, nperseg=nper, batch_segments=batch)
+    stats = SignalStats(n_ch, fs=fs, window_s=mtvv_window_s)
+    wstats = SignalStats(n_ch, fs=fs, window_s=mtvv_window_s) if wh else None
+    for chunk in chunks:
+        x = np.asarray(chunk, dtype=float).reshape(n_ch, -1)
+        stats.update(x)
+        welch.update(x)
+        if wh is not None and wstats is not None:
+            wstats.update(wh.process(x))
+    st = stats.result()
+    wst = wstats.result() if wstats is not None else None
+    spec = welch.psd()
+    amp = welch.amplitude()
+    bands = third_octave_bands(band_min_hz, band_max_hz)
+    band_rms = third_octave_rms(spec, bands)
+    band_w = third_octave_rms(spec, bands, weighting="wh")
+    has_window = st.n_samples >= stats.n_window
+
+    def opt(v: float) -> float | None:
+        return float(v) if np.isfinite(v) else None
+
+    channels = tuple(
+        ChannelAnalysis(
+            name=channel_names[i],
+            axis=axes[i],
+            rms_m_per_s2=float(st.rms[i]),
+            peak_m_per_s2=float(st.peak[i]),
+            crest_factor=float(st.crest_factor[i]),
+            mtvv_m_per_s2=opt(st.mtvv[i]) if has_window else None,
+            weighted_rms_m_per_s2=float(wst.rms[i]) if wst else None,
+            weighted_peak_m_per_s2=float(wst.peak[i]) if wst else None,
+            weighted_crest_factor=opt(wst.crest_factor[i]) if wst else None,
+            weighted_mtvv_m_per_s2=opt(wst.mtvv[i]) if wst and has_window else None,
+            band_rms_m_per_s2=band_rms[i],
+            band_weighted_rms_m_per_s2=band_w[i],
+            psd=Spectrum(spec.frequencies_hz, spec.values[i]),
+            amplitude=Spectrum(amp.frequencies_hz, amp.values[i]),
+        )
+        for i in range(n_ch)
+    )
+    pick, axes_note = _pick_axes(channel_names, axes)
+    a_hv = exposure = None
+    used = None
+    if pick is not None and wst is not None:
+        used = tuple(channel_names[i] for i in pick)
+        a_hv = vector_sum(*(float(wst.rms[i]) for i in pick))
+        exposure = assess_exposure(a_hv, exposure_s)
+    elif wst is not None and axes_note:
+        note = axes_note
+    return RecordingAnalysis(
+        sample_rate_hz=float(fs),
+        n_samples=st.n_samples,
+        duration_s=st.n_samples / float(fs),
+        channels=channels,
+        skipped_channels={},
+        bands=bands,
+        weighting_note=note,
+        axes_for_a_hv=used,
+        a_hv_m_per_s2=a_hv,
+        exposure=exposure,
+    )
+
+
+def iter_chunks(samples: Sequence[np.ndarray], chunk_samples: int = DEFAULT_CHUNK_SAMPLES) -> Iterator[np.ndarray]:
+    """Consecutive (n_channels, <= chunk_samples) blocks of equally long 1-D arrays."""
+    n = int(samples[0].shape[-1])
+    for start in range(0, n, chunk_samples):
+        yield np.vstack([np.asarray(s[start : start + chunk_samples], dtype=float) for s in samples])
+
+
+def analyse_recording(
+    recording: RecordingLike,
+    *,
+    exposure_s: float = REFERENCE_DURATION_S,
+    band_min_hz: float = HAND_ARM_BAND_MIN_HZ,
+    band_max_hz: float = HAND_ARM_BAND_MAX_HZ,
+    chunk_samples: int = DEFAULT_CHUNK_SAMPLES,
+) -> RecordingAnalysis:
+    """`analyse_chunks` over the acceleration channels (unit m/s^2) of an in-memory recording.
+
+    Channels in other units (force, volts without a sensitivity, angles) are listed in `skipped_channels`.
+    """
+    accel = [c for c in recording.channels if c.unit == ACCELERATION_UNIT]
+    skipped = {
+        c.name: f"unit {c.unit!r} is not acceleration ({ACCELERATION_UNIT})"
+        for c in recording.channels
+        if c.unit != ACCELERATION_UNIT
+    }
+    if not accel:
+        raise ValueError(
+            "no acceleration channel to analyse: "
+            + "; ".join(f"{k}: {v}" for k, v in skipped.items())
+            + " (give a sensor sensitivity for voltage channels)"
+        )
+    n = int(accel[0].samples.shape[-1])
+    result = analyse_chunks(
+        iter_chunks([c.samples for c in accel], chunk_samples),
+        fs=recording.sample_rate_hz,
+        n_samples=n,
+        channel_names=[c.name for c in accel],
+        channel_axes=[getattr(c, "axis", None) for c in accel],
+        exposure_s=exposure_s,
+        band_min_hz=band_min_hz,
+        band_max_hz=band_max_hz,
+    )
+    return RecordingAnalysis(**{**result.__dict__, "skipped_channels": skipped})

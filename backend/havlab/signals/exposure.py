@@ -1,0 +1,89 @@
+"""Daily hand-arm vibration exposure: A(8), EU action/limit values, UK HSE exposure points.
+
+ISO 5349-1:2001 clause 5 and Annex A, EU Directive 2002/44/EC art. 3, HSE L140 "Hand-arm vibration" (2005).
+Durations are in seconds (SI); the HSE points formula is stated in hours and converted here.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+REFERENCE_DURATION_S = 8.0 * 3600.0  # T0 = 8 h (ISO 5349-1 eq. 2)
+EAV_M_PER_S2 = 2.5  # daily exposure action value, A(8) (Directive 2002/44/EC art. 3.1 a)
+ELV_M_PER_S2 = 5.0  # daily exposure limit value, A(8) (Directive 2002/44/EC art. 3.1 a)
+HSE_POINTS_PER_M2_S4_H = 2.0  # points = 2 a_hv^2 T[h] (HSE INDG175 / L140): 100 points = EAV, 400 = ELV
+EAV_POINTS = 100.0
+ELV_POINTS = 400.0
+
+
+def daily_exposure(a_hv_m_per_s2: float, duration_s: float) -> float:
+    """A(8) = a_hv sqrt(T / T0) [m/s^2] (ISO 5349-1:2001 eq. 2), T = daily exposure duration [s]."""
+    _check(a_hv_m_per_s2, duration_s)
+    return float(a_hv_m_per_s2 * np.sqrt(duration_s / REFERENCE_DURATION_S))
+
+
+def combined_daily_exposure(a_hv_m_per_s2: Sequence[float], durations_s: Sequence[float]) -> float:
+    """A(8) of several operations = sqrt(sum a_hvi^2 T_i / T0) [m/s^2] (ISO 5349-1:2001 eq. 3)."""
+    a = np.asarray(a_hv_m_per_s2, dtype=float)
+    t = np.asarray(durations_s, dtype=float)
+    if a.shape != t.shape or a.ndim != 1 or a.size == 0:
+        raise ValueError(f"need one duration per operation: got {a.size} values and {t.size} durations")
+    for ai, ti in zip(a, t, strict=True):
+        _check(ai, ti)
+    return float(np.sqrt(np.sum(a**2 * t) / REFERENCE_DURATION_S))
+
+
+def time_to_reach(a_hv_m_per_s2: float, a8_m_per_s2: float) -> float:
+    """Exposure time [s] after which A(8) reaches `a8_m_per_s2`: T = T0 (A8 / a_hv)^2; inf when a_hv = 0."""
+    _check(a_hv_m_per_s2, 0.0)
+    if a_hv_m_per_s2 == 0:
+        return float("inf")
+    return float(REFERENCE_DURATION_S * (a8_m_per_s2 / a_hv_m_per_s2) ** 2)
+
+
+def exposure_points(a_hv_m_per_s2: float, duration_s: float) -> float:
+    """HSE exposure points = 2 a_hv^2 T, with a_hv in m/s^2 and T in hours (dimensionless points)."""
+    _check(a_hv_m_per_s2, duration_s)
+    return float(HSE_POINTS_PER_M2_S4_H * a_hv_m_per_s2**2 * duration_s / 3600.0)
+
+
+@dataclass(frozen=True)
+class ExposureAssessment:
+    """A(8) for one daily duration and the times to the EU action and limit values (ISO 5349-1, 2002/44/EC)."""
+
+    a_hv_m_per_s2: float
+    duration_s: float
+    a8_m_per_s2: float
+    minutes_to_eav: float
+    minutes_to_elv: float
+    exposure_points: float
+
+    @property
+    def above_eav(self) -> bool:
+        return self.a8_m_per_s2 >= EAV_M_PER_S2
+
+    @property
+    def above_elv(self) -> bool:
+        return self.a8_m_per_s2 >= ELV_M_PER_S2
+
+
+def assess_exposure(a_hv_m_per_s2: float, duration_s: float) -> ExposureAssessment:
+    """A(8), minutes to EAV (2.5 m/s^2) and ELV (5 m/s^2), and HSE points for `a_hv` over `duration_s` [s]."""
+    return ExposureAssessment(
+        a_hv_m_per_s2=float(a_hv_m_per_s2),
+        duration_s=float(duration_s),
+        a8_m_per_s2=daily_exposure(a_hv_m_per_s2, duration_s),
+        minutes_to_eav=time_to_reach(a_hv_m_per_s2, EAV_M_PER_S2) / 60.0,
+        minutes_to_elv=time_to_reach(a_hv_m_per_s2, ELV_M_PER_S2) / 60.0,
+        exposure_points=exposure_points(a_hv_m_per_s2, duration_s),
+    )
+
+
+def _check(a: float, t: float) -> None:
+    if not np.isfinite(a) or a < 0:
+        raise ValueError(f"vibration total value must be finite and >= 0 m/s^2, got {a}")
+    if not np.isfinite(t) or t < 0:
+        raise ValueError(f"exposure duration must be finite and >= 0 s, got {t}")

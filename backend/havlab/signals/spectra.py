@@ -1,0 +1,247 @@
+"""Spectra of vibration signals: FFT amplitude spectrum, Welch PSD, one-third-octave band RMS, spectrogram.
+
+Third-octave bands are computed by spectral integration of the Welch PSD over the exact IEC 61260-1:2014 base-10
+band edges (ideal band-pass filters), not by a time-domain IIR filter bank: one PSD then serves every band and both
+weightings (Wh is applied as |Wh(f)|^2 on the PSD, exact for a linear filter), band powers add up to the total
+mean square (Parseval), and the Welch average streams over chunks. The price is that the bands are ideal rather than
+IEC 61260 class-1 filter shapes; with the default 0.125 Hz resolution the narrowest band (6.3 Hz, 1.46 Hz wide)
+spans 11 lines, so window leakage across band edges stays small.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import fft as sp_fft
+from scipy import signal
+
+from havlab.signals.weighting import wh_response
+
+# IEC 61260-1:2014 5.2 / 5.4: base-10 system, G = 10^(3/10), fractional-octave designator b = 3.
+THIRD_OCTAVE_RATIO = 10 ** (1 / 10)
+# Nominal mid-band frequencies (IEC 61260-1 Annex E, ISO 266 R10 series) within one decade.
+_NOMINAL_DECADE = (1.0, 1.25, 1.6, 2.0, 2.5, 3.15, 4.0, 5.0, 6.3, 8.0)
+HAND_ARM_BAND_MIN_HZ = 6.3  # ISO 5349-1 Annex A: 6.3-1250 Hz
+HAND_ARM_BAND_MAX_HZ = 1250.0
+DEFAULT_RESOLUTION_HZ = 0.125  # Welch line spacing aimed at by `default_nperseg`
+
+
+@dataclass(frozen=True)
+class Spectrum:
+    """A one-sided spectrum: `values` [unit given by the producing function] at `frequencies_hz` [Hz]."""
+
+    frequencies_hz: np.ndarray
+    values: np.ndarray
+
+
+@dataclass(frozen=True)
+class ThirdOctaveBands:
+    """One-third-octave bands (IEC 61260-1 base 10): nominal and exact centres and band edges [Hz]."""
+
+    nominal_hz: np.ndarray
+    centre_hz: np.ndarray
+    lower_hz: np.ndarray
+    upper_hz: np.ndarray
+
+
+@dataclass(frozen=True)
+class Spectrogram:
+    """PSD [(m/s^2)^2/Hz] over time: `psd[..., frequency, time]`."""
+
+    times_s: np.ndarray
+    frequencies_hz: np.ndarray
+    psd: np.ndarray
+
+
+def third_octave_bands(
+    f_min_hz: float = HAND_ARM_BAND_MIN_HZ, f_max_hz: float = HAND_ARM_BAND_MAX_HZ
+) -> ThirdOctaveBands:
+    """Bands whose nominal centres lie in [f_min_hz, f_max_hz]: centre 10^(n/10) Hz, edges centre x 10^(+/-1/20).
+
+    IEC 61260-1:2014 eq. 2 and 4 (b = 3, odd-b rule); nominal values from its Annex E.
+    """
+    n_lo = int(np.floor(10 * np.log10(f_min_hz) + 0.05)) - 1
+    n_hi = int(np.ceil(10 * np.log10(f_max_hz) - 0.05)) + 1
+    n = np.arange(n_lo, n_hi + 1)
+    nominal = np.array([_NOMINAL_DECADE[k % 10] * 10.0 ** (k // 10) for k in n])
+    keep = (nominal >= f_min_hz * (1 - 1e-9)) & (nominal <= f_max_hz * (1 + 1e-9))
+    if not keep.any():
+        raise ValueError(f"no third-octave band has its centre between {f_min_hz} Hz and {f_max_hz} Hz")
+    centre = 10.0 ** (n[keep] / 10.0)
+    return ThirdOctaveBands(
+        nominal_hz=nominal[keep],
+        centre_hz=centre,
+        lower_hz=centre * 10 ** (-1 / 20),
+        upper_hz=centre * 10 ** (1 / 20),
+    )
+
+
+def default_nperseg(*, fs: float, n_samples: int) -> int:
+    """Welch segment length: 1/DEFAULT_RESOLUTION_HZ seconds rounded up to a fast FFT size, at most `n_samples`."""
+    return int(min(sp_fft.next_fast_len(int(np.ceil(fs / DEFAULT_RESOLUTION_HZ)), real=True), max(n_samples, 1)))
+
+
+def _window(name: str, nperseg: int) -> np.ndarray:
+    return signal.get_window(name, nperseg, fftbins=True)
+
+
+class WelchAccumulator:
+    """Streaming Welch average of |FFT|^2 over segments (n_channels, nperseg), hop nperseg - noverlap.
+
+    Feed chunks (n_channels, m) with `update`; segments that straddle chunk boundaries are joined, so the result
+    equals `scipy.signal.welch(..., detrend=False)` on the whole array. With `cross=True` the cross spectra
+    conj(X_i) X_j of all channel pairs are kept as well (for H1 and coherence). No mean is removed (detrend=False):
+    the PSD then integrates to the mean square including any DC, as the time-domain RMS does.
+    """
+
+    def __init__(
+        self,
+        n_channels: int,
+        *,
+        fs: float,
+        nperseg: int,
+        window: str = "hann",
+        noverlap: int | None = None,
+        cross: bool = False,
+        batch_segments: int = 8,
+    ) -> None:
+        if nperseg < 2:
+            raise ValueError(f"Welch segment length must be at least 2 samples, got {nperseg}")
+        self.n_channels = n_channels
+        self.fs = float(fs)
+        self.nperseg = int(nperseg)
+        self.noverlap = self.nperseg // 2 if noverlap is None else int(noverlap)
+        self.hop = self.nperseg - self.noverlap
+        self.win = _window(window, self.nperseg)
+        self.cross = cross
+        self.batch = max(1, batch_segments)
+        n_freq = self.nperseg // 2 + 1
+        self._power = np.zeros((n_channels, n_freq))
+        self._cross = np.zeros((n_channels, n_channels, n_freq), dtype=complex) if cross else None
+        self.n_segments = 0
+        self._buf = np.zeros((n_channels, 0))
+
+    def update(self, chunk: np.ndarray) -> None:
+        """Add the next chunk (n_channels, m) of samples."""
+        x = np.asarray(chunk, dtype=float).reshape(self.n_channels, -1)
+        buf = np.concatenate([self._buf, x], axis=1) if self._buf.shape[1] else x
+        n_seg = 0 if buf.shape[1] < self.nperseg else (buf.shape[1] - self.nperseg) // self.hop + 1
+        for first in range(0, n_seg, self.batch):
+            k = min(self.batch, n_seg - first)
+            starts = (first + np.arange(k)) * self.hop
+            segs = np.lib.stride_tricks.sliding_window_view(buf, self.nperseg, axis=1)[:, starts, :]
+            spec = sp_fft.rfft(segs * self.win, axis=-1)  # (n_channels, k, n_freq)
+            self._power += (spec.real**2 + spec.imag**2).sum(axis=1)
+            if self._cross is not None:
+                self._cross += np.einsum("ikf,jkf->ijf", spec.conj(), spec)
+            self.n_segments += k
+        self._buf = buf[:, n_seg * self.hop :].copy()
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        return sp_fft.rfftfreq(self.nperseg, d=1.0 / self.fs)
+
+    def _one_sided(self) -> np.ndarray:
+        scale = np.full(self.nperseg // 2 + 1, 2.0)
+        scale[0] = 1.0
+        if self.nperseg % 2 == 0:
+            scale[-1] = 1.0
+        return scale
+
+    def _require(self) -> None:
+        if self.n_segments == 0:
+            raise ValueError(f"signal is shorter than one Welch segment ({self.nperseg} samples)")
+
+    def psd(self) -> Spectrum:
+        """Welch PSD [unit^2/Hz] per channel: mean |X|^2 x 2 / (fs sum w^2)."""
+        self._require()
+        values = self._power / self.n_segments * self._one_sided() / (self.fs * np.sum(self.win**2))
+        return Spectrum(self.frequencies_hz, values)
+
+    def amplitude(self) -> Spectrum:
+        """RMS-averaged amplitude spectrum [unit, peak]: sqrt(mean |X|^2) x 2 / sum w (a sine of amplitude A -> A)."""
+        self._require()
+        values = np.sqrt(self._power / self.n_segments) * self._one_sided() / np.sum(self.win)
+        return Spectrum(self.frequencies_hz, values)
+
+    def cross_spectral_matrix(self) -> np.ndarray:
+        """One-sided cross spectral densities G_ij = 2 E[conj(X_i) X_j] / (fs sum w^2) [unit^2/Hz]."""
+        self._require()
+        if self._cross is None:
+            raise ValueError("cross spectra were not accumulated (cross=False)")
+        return self._cross / self.n_segments * self._one_sided() / (self.fs * np.sum(self.win**2))
+
+
+def _as_channels(x: np.ndarray) -> tuple[np.ndarray, tuple[int, ...]]:
+    x = np.asarray(x, dtype=float)
+    return x.reshape(-1, x.shape[-1]), x.shape[:-1]
+
+
+def amplitude_spectrum(x: np.ndarray, *, fs: float, window: str = "hann", nperseg: int | None = None) -> Spectrum:
+    """Single-sided amplitude spectrum [unit of x, peak amplitude], amplitude-correct for `window`.
+
+    The line of a sine of amplitude A at a bin frequency has height A (coherent gain corrected: 2 |X| / sum w).
+    nperseg=None: one FFT over the whole signal; otherwise RMS average over 50 %-overlapping segments.
+    """
+    xs, lead = _as_channels(x)
+    acc = WelchAccumulator(xs.shape[0], fs=fs, nperseg=nperseg or xs.shape[-1], window=window)
+    acc.update(xs)
+    s = acc.amplitude()
+    return Spectrum(s.frequencies_hz, s.values.reshape(*lead, -1))
+
+
+def psd(x: np.ndarray, *, fs: float, nperseg: int | None = None, window: str = "hann") -> Spectrum:
+    """Welch PSD [(unit)^2/Hz], 50 % overlap, no detrending; nperseg defaults to `default_nperseg`."""
+    xs, lead = _as_channels(x)
+    nper = nperseg or default_nperseg(fs=fs, n_samples=xs.shape[-1])
+    acc = WelchAccumulator(xs.shape[0], fs=fs, nperseg=nper, window=window)
+    acc.update(xs)
+    s = acc.psd()
+    return Spectrum(s.frequencies_hz, s.values.reshape(*lead, -1))
+
+
+def band_power(
+    frequencies_hz: np.ndarray, psd_values: np.ndarray, lower_hz: np.ndarray, upper_hz: np.ndarray
+) -> np.ndarray:
+    """Integral of a line PSD over [lower, upper] [unit^2] (last axis = frequency).
+
+    Each line k stands for the interval [f_k - df/2, f_k + df/2] (width df, so that sum(psd) df is the mean
+    square, Parseval); lines cut by a band edge contribute the fraction of their interval inside the band, so
+    adjacent bands partition the total power exactly.
+    """
+    f = np.asarray(frequencies_hz, dtype=float)
+    df = f[1] - f[0]
+    edges = np.concatenate([f - df / 2, [f[-1] + df / 2]])
+    cum = np.concatenate([np.zeros((*psd_values.shape[:-1], 1)), np.cumsum(psd_values * df, axis=-1)], axis=-1)
+
+    def at(freq: np.ndarray) -> np.ndarray:
+        freq = np.clip(freq, edges[0], edges[-1])
+        k = np.clip(np.searchsorted(edges, freq, side="right") - 1, 0, len(edges) - 2)
+        frac = (freq - edges[k]) / df
+        return cum[..., k] + frac * (cum[..., k + 1] - cum[..., k])
+
+    return at(np.asarray(upper_hz, dtype=float)) - at(np.asarray(lower_hz, dtype=float))
+
+
+def third_octave_rms(spectrum: Spectrum, bands: ThirdOctaveBands, *, weighting: str = "none") -> np.ndarray:
+    """Band RMS [unit] from a PSD `spectrum` [unit^2/Hz]; weighting "wh" applies |Wh(f)|^2 (ISO 5349-1 Annex A).
+
+    Bands reaching beyond the Nyquist frequency of the spectrum are NaN.
+    """
+    values = spectrum.values
+    if weighting == "wh":
+        values = values * np.abs(wh_response(spectrum.frequencies_hz)) ** 2
+    elif weighting != "none":
+        raise ValueError(f"unknown weighting {weighting!r}; use 'none' or 'wh'")
+    p = band_power(spectrum.frequencies_hz, values, bands.lower_hz, bands.upper_hz)
+    out = np.sqrt(np.maximum(p, 0.0))
+    return np.where(bands.upper_hz <= spectrum.frequencies_hz[-1] * (1 + 1e-12), out, np.nan)
+
+
+def spectrogram(x: np.ndarray, *, fs: float, nperseg: int = 4096, noverlap: int | None = None) -> Spectrogram:
+    """Short-time PSD [(unit)^2/Hz] with a Hann window (scipy.signal.spectrogram, density scaling, no detrend)."""
+    f, t, sxx = signal.spectrogram(
+        np.asarray(x, dtype=float), fs=fs, window="hann", nperseg=nperseg, noverlap=noverlap, detrend=False
+    )
+    return Spectrogram(times_s=t, frequencies_hz=f, psd=sxx)
