@@ -47,7 +47,7 @@ def test_h1_recovers_known_filter() -> None:
     phase_err = np.angle(fr.h[sel] / h_true[sel])
     assert np.abs(phase_err).max() < 0.05
     # against scipy's own estimators
-    f, pxy = signal.csd(x, y, fs=FS, nperseg=4096, detrend=False)
+    _, pxy = signal.csd(x, y, fs=FS, nperseg=4096, detrend=False)
     _, pxx = signal.welch(x, fs=FS, nperseg=4096, detrend=False)
     _, coh = signal.coherence(x, y, fs=FS, nperseg=4096, detrend=False)
     assert_allclose(fr.h[1:], (pxy / pxx)[1:], rtol=1e-7)
