@@ -59,7 +59,9 @@ export function figureBlock(fig, opts = {}) {
   block.plot = plotDiv;
   let listening = false;
   block.update = (figure) => {
-    const data = (figure && figure.data) || [];
+    // WebGL traces (scattergl) compile shaders with `new Function`, which the dashboard's CSP forbids
+    // (script-src 'self', no 'unsafe-eval'): draw them as SVG scatter; the server decimates long series anyway.
+    const data = ((figure && figure.data) || []).map((t) => (t.type === "scattergl" ? { ...t, type: "scatter" } : t));
     const layout = withHouseLayout((figure && figure.layout) || {});
     layout.height = opts.height || 380;
     const p = plotly().react(plotDiv, data, layout, CONFIG);
@@ -85,7 +87,7 @@ export function figureBlock(fig, opts = {}) {
 /** A simple line figure from series [{x, y, name}], with axis titles carrying units. */
 export function lineFigure(series, { xTitle, yTitle, xLog = false, yLog = false, title } = {}) {
   return {
-    data: series.map((s, i) => ({ type: "scattergl", mode: "lines", x: s.x, y: s.y, name: s.name, line: { width: 1.5, color: s.color || COLORS[i % COLORS.length], dash: s.dash } })),
+    data: series.map((s, i) => ({ type: "scatter", mode: "lines", x: s.x, y: s.y, name: s.name, line: { width: 1.5, color: s.color || COLORS[i % COLORS.length], dash: s.dash } })),
     layout: {
       title: title ? { text: title, font: { size: 14 } } : undefined,
       xaxis: { title: { text: xTitle }, type: xLog ? "log" : "linear" },

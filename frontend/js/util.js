@@ -24,7 +24,7 @@ export function h(tag, attrs = {}, ...children) {
 }
 
 /** Append children (nodes, strings as text nodes, arrays) to `el`. */
-export function append(el, children) {
+export function append(el, ...children) {
   for (const child of [children].flat(Infinity)) {
     if (child === null || child === undefined || child === false) continue;
     el.appendChild(child instanceof Node ? child : document.createTextNode(String(child)));

@@ -161,14 +161,14 @@ async function render(root, ctx) {
   }
 
   const columns = [
-    { key: "name", label: "Name", render: (m) => h("span", { class: "material-name", text: m.name }) },
+    { key: "name", label: "Name", class: "cell-name", render: (m) => h("span", { class: "material-name", text: m.name }) },
     { key: "thickness_mm", label: "Thickness", unit: "mm", numeric: true, render: (m) => num(m.thickness_mm) },
     { key: "mass_kg", label: "Mass m5", unit: "kg", numeric: true, render: (m) => num(m.mass_kg) },
     { key: "stiffness_n_per_m", label: "Stiffness k5", unit: "N/m", numeric: true, render: (m) => num(m.stiffness_n_per_m) },
     { key: "damping_ns_per_m", label: "Damping c5", unit: "N s/m", numeric: true, render: (m) => num(m.damping_ns_per_m) },
     { key: "properties_origin", label: "Origin of m5, k5, c5", value: (m) => originText(m) },
-    { key: "recordings", label: "Recordings", numeric: true, value: (m) => usage.get(m.id) ?? m.recording_count ?? null, render: (m) => String(usage.get(m.id) ?? m.recording_count ?? "–") },
-    { key: "notes", label: "Notes", render: (m) => h("span", { class: "muted", text: m.notes || "" }) },
+    { key: "recordings", label: "Recordings", numeric: true, value: (m) => m.n_recordings ?? usage.get(m.id) ?? null, render: (m) => String(m.n_recordings ?? usage.get(m.id) ?? "–") },
+    { key: "notes", label: "Notes", class: "cell-notes", render: (m) => h("span", { class: "muted", text: m.notes || "" }) },
     { key: "updated_at", label: "Updated", value: (m) => m.updated_at || m.created_at, render: (m) => dateTime(m.updated_at || m.created_at) },
     {
       key: "actions", label: "", sortable: false, class: "cell-actions", csv: () => "",
@@ -186,12 +186,14 @@ async function render(root, ctx) {
   async function load() {
     try {
       materials = await api.listAll("/api/materials");
-      try {
-        const recs = await api.listAll("/api/recordings");
-        usage = new Map();
-        for (const r of recs) if (r.material_id) usage.set(r.material_id, (usage.get(r.material_id) || 0) + 1);
-      } catch {
-        usage = new Map();
+      if (materials.some((m) => m.n_recordings === undefined)) {
+        try {
+          const recs = await api.listAll("/api/recordings");
+          usage = new Map();
+          for (const r of recs) if (r.material_id) usage.set(r.material_id, (usage.get(r.material_id) || 0) + 1);
+        } catch {
+          usage = new Map();
+        }
       }
       if (!materials.length) {
         replace(listPanel, empty("No materials yet", "Add the isolator materials you test (name and thickness are enough to start).", h("button", { type: "button", class: "btn btn-primary", text: "New material", onclick: () => openForm(null) })));

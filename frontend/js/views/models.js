@@ -1,0 +1,461 @@
+// Models: the paper's 4-DOF bare hand and 5-DOF hand + isolator (Table 1). Pick a parameter set (presets or
+// saved), edit values inline with validation, choose the isolator material for the 5-DOF model, the input (step,
+// sine, sweep or a stored recording) and the excitation (handle force or handle motion). Shows segment time
+// responses (overlaid as the paper's Fig. 7/8 or side by side), transmissibility magnitude and phase on log axes,
+// the modes and the difference between the two solvers.
+
+import * as api from "../api.js";
+import { registerView } from "../router.js";
+import { figureBlock, purgeAll, COLORS } from "../plots.js";
+import { h, replace, append, dataTable, field, fmt, num, loading, empty, errorBox, note, select, radioGroup, parseNumber, showFieldErrors, unitLabel } from "../util.js";
+
+const QUANTITIES = {
+  acceleration: { label: "acceleration", unit: "m/s^2", keys: ["acceleration_m_per_s2", "acceleration"] },
+  velocity: { label: "velocity", unit: "m/s", keys: ["velocity_m_per_s", "velocity"] },
+  displacement: { label: "displacement", unit: "m", keys: ["displacement_m", "displacement"] },
+};
+const FIELDS = [
+  { key: "masses_kg", label: "mass m", unit: "kg", positive: true },
+  { key: "damping_ns_per_m", label: "damping c", unit: "N s/m", positive: false },
+  { key: "stiffness_n_per_m", label: "stiffness k", unit: "N/m", positive: true },
+];
+
+function pick(obj, keys) {
+  for (const k of keys) if (obj && obj[k] !== undefined && obj[k] !== null) return obj[k];
+  return null;
+}
+
+/** The 5-DOF chain: the hand set plus the material's isolator segment outside the fingers (Table 1 row 5). */
+export function withIsolator(hand, material) {
+  return {
+    name: `${hand.name} + ${material.name}`,
+    segment_names: [...hand.segment_names, "isolator material"],
+    masses_kg: [...hand.masses_kg, material.mass_kg],
+    damping_ns_per_m: [...hand.damping_ns_per_m, material.damping_ns_per_m],
+    stiffness_n_per_m: [...hand.stiffness_n_per_m, material.stiffness_n_per_m],
+  };
+}
+
+function inlineSet(set) {
+  return { name: set.name, segment_names: [...set.segment_names], masses_kg: [...set.masses_kg], damping_ns_per_m: [...set.damping_ns_per_m], stiffness_n_per_m: [...set.stiffness_n_per_m] };
+}
+
+/** Editable parameter table; returns {el, values() -> set or null (invalid), changed()}. */
+function parameterEditor(set, onChange) {
+  const inputs = [];
+  const original = inlineSet(set);
+  const rows = set.segment_names.map((name, i) => {
+    const cells = FIELDS.map((f) => {
+      const input = h("input", { type: "text", inputmode: "decimal", value: String(set[f.key][i]), "aria-label": `${f.label}${i + 1} (${name}) [${unitLabel(f.unit)}]`, dataset: { field: f.key, index: String(i) } });
+      const err = h("span", { class: "field-error" });
+      inputs.push({ input, err, f, i });
+      input.addEventListener("input", () => {
+        validate();
+        onChange();
+      });
+      return h("td", {}, input, err);
+    });
+    return h("tr", {}, h("th", { scope: "row", text: `${i + 1} ${name}` }), cells);
+  });
+  const table = h("table", { class: "data-table param-table" },
+    h("thead", {}, h("tr", {}, h("th", { text: "segment" }), FIELDS.map((f) => h("th", { class: "num", text: `${f.label} [${unitLabel(f.unit)}]` })))),
+    h("tbody", {}, rows));
+  function validate() {
+    let ok = true;
+    for (const { input, err, f } of inputs) {
+      const x = parseNumber(input.value);
+      let msg = "";
+      if (x === null || Number.isNaN(x)) msg = "a number is needed";
+      else if (f.positive && x <= 0) msg = "must be > 0";
+      else if (!f.positive && x < 0) msg = "must be ≥ 0";
+      err.textContent = msg;
+      input.classList.toggle("invalid", Boolean(msg));
+      input.setAttribute("aria-invalid", msg ? "true" : "false");
+      if (msg) ok = false;
+    }
+    return ok;
+  }
+  return {
+    el: h("div", { class: "table-scroll" }, table),
+    values() {
+      if (!validate()) return null;
+      const out = inlineSet(set);
+      for (const { input, f, i } of inputs) out[f.key][i] = parseNumber(input.value);
+      return out;
+    },
+    changed() {
+      return inputs.some(({ input, f, i }) => parseNumber(input.value) !== original[f.key][i]);
+    },
+    showServerErrors(err) {
+      for (const e of err.errors || []) {
+        const loc = (e.loc || []).map(String);
+        const hit = inputs.find(({ f, i }) => loc.includes(f.key) && loc.includes(String(i)));
+        if (hit) {
+          hit.err.textContent = e.msg;
+          hit.input.classList.add("invalid");
+        }
+      }
+    },
+  };
+}
+
+function series(resp, quantity) {
+  const q = QUANTITIES[quantity];
+  const t = resp.time_s || resp.t_s || [];
+  const names = resp.segment_names || (resp.segments || []).map((s) => s.name);
+  let matrix = pick(resp, q.keys);
+  if (!matrix && resp.segments) matrix = resp.segments.map((s) => pick(s, q.keys));
+  return { t, names: names || [], matrix: matrix || [] };
+}
+
+function timeFigure(runs, quantity, segments, title) {
+  const q = QUANTITIES[quantity];
+  const data = [];
+  runs.forEach((run, r) => {
+    const s = series(run.resp, quantity);
+    s.names.forEach((name, i) => {
+      if (segments !== "all" && !segments.includes(name)) return;
+      data.push({ type: "scatter", mode: "lines", x: s.t, y: s.matrix[i], name: `${run.label}: ${name}`, line: { width: 1.6, color: COLORS[i % COLORS.length], dash: r === 0 ? "solid" : "dash" } });
+    });
+  });
+  return { data, layout: { title: title ? { text: title, font: { size: 13 } } : undefined, xaxis: { title: { text: "time [s]" } }, yaxis: { title: { text: `${q.label} [${unitLabel(q.unit)}]` } } } };
+}
+
+function metricsRows(runs) {
+  const rows = [];
+  for (const run of runs) {
+    for (const m of run.resp.metrics || []) rows.push({ model: run.label, ...m });
+  }
+  return rows;
+}
+
+async function render(root, ctx) {
+  const p = ctx.params;
+  const state = {
+    model: p.model || "both",
+    set: p.set || "",
+    material: p.material || "",
+    input: p.input || "step",
+    excitation: p.exc || "force",
+    amplitude: p.amp || "1",
+    frequency: p.freq || "20",
+    start: p.f0 || "2",
+    end: p.f1 || "500",
+    recording: p.rec || "",
+    channel: p.rch || "0",
+    duration: p.dur || "0.4",
+    rate: p.fs || "5000",
+    quantity: p.q || "acceleration",
+    segment: p.seg || "fingers",
+    layout: p.layout || "overlay",
+  };
+  const head = h("div", { class: "view-head" }, h("div", { class: "view-head-text" }, h("h1", { text: "Hand-arm models" }),
+    h("p", { class: "lead", text: "Lumped mass-spring-damper chains of the paper: the 4-DOF bare hand and the 5-DOF hand with an isolator layer (Table 1). The shoulder is fixed; the handle acts on the outermost mass." })));
+  const controls = h("section", { class: "panel", "aria-label": "Model choices" }, loading("Loading parameter sets…"));
+  const results = h("div", { class: "stack", id: "model-results" });
+  append(root, head, h("div", { class: "grid-side" }, controls, results));
+
+  let sets = [];
+  let materials = [];
+  let recordings = [];
+  try {
+    [sets, materials, recordings] = await Promise.all([
+      api.listAll("/api/parameter-sets"),
+      api.listAll("/api/materials"),
+      api.listAll("/api/recordings").catch(() => []),
+    ]);
+  } catch (err) {
+    replace(controls, errorBox(err, "Parameter sets could not be loaded"));
+    return null;
+  }
+  const handSets = sets.filter((s) => (s.n_dof || s.segment_names.length) === 4 || s.kind === "4dof");
+  const usable = materials.filter((m) => m.mass_kg && m.stiffness_n_per_m && m.damping_ns_per_m !== null && m.damping_ns_per_m !== undefined);
+  if (!handSets.length) {
+    replace(controls, empty("No 4-DOF parameter set", "The paper presets are loaded when the server starts; restart `havlab serve`."));
+    return null;
+  }
+  if (!state.set || !handSets.some((s) => String(s.id) === String(state.set))) state.set = String((handSets.find((s) => s.name === "paper-4dof") || handSets[0]).id);
+  if (!state.material || !usable.some((m) => String(m.id) === String(state.material))) state.material = usable.length ? String((usable.find((m) => m.properties_origin === "paper") || usable[0]).id) : "";
+
+  const setSelect = select(handSets.map((s) => ({ value: s.id, label: `${s.name}${s.is_preset ? " (preset)" : ""}` })), state.set, { id: "param-set" });
+  const materialSelect = select(usable.length ? usable.map((m) => ({ value: m.id, label: `${m.name} (k5 ${num(m.stiffness_n_per_m)} N/m, c5 ${num(m.damping_ns_per_m)} N·s/m)` })) : [{ value: "", label: "no material with m5, k5, c5" }], state.material, { id: "iso-material" });
+  const modelGroup = radioGroup("model", "Model", [{ value: "4dof", label: "4-DOF bare hand" }, { value: "5dof", label: "5-DOF with isolator" }, { value: "both", label: "both" }], state.model, (v) => {
+    state.model = v;
+    sync();
+  });
+  const excGroup = radioGroup("exc", "Excitation at the handle", [{ value: "force", label: "force" }, { value: "motion", label: "motion (acceleration)" }], state.excitation, (v) => {
+    state.excitation = v;
+    sync();
+  });
+  const inputSelect = select([{ value: "step", label: "step" }, { value: "impulse", label: "impulse" }, { value: "sine", label: "sine" }, { value: "sweep", label: "sweep (chirp)" }, { value: "recording", label: "stored recording" }], state.input, { id: "input-kind" });
+  const ampInput = h("input", { type: "text", inputmode: "decimal", id: "amp", value: state.amplitude });
+  const freqInput = h("input", { type: "text", inputmode: "decimal", id: "freq", value: state.frequency });
+  const f0Input = h("input", { type: "text", inputmode: "decimal", id: "f0", value: state.start });
+  const f1Input = h("input", { type: "text", inputmode: "decimal", id: "f1", value: state.end });
+  const recSelect = select(recordings.length ? recordings.map((r) => ({ value: r.id, label: r.name })) : [{ value: "", label: "no recordings stored" }], state.recording, { id: "input-recording" });
+  const durInput = h("input", { type: "text", inputmode: "decimal", id: "duration", value: state.duration });
+  const rateInput = h("input", { type: "text", inputmode: "decimal", id: "rate", value: state.rate });
+  const ampField = field("Amplitude", ampInput, { unit: "N" });
+  const freqField = field("Frequency", freqInput, { unit: "Hz" });
+  const f0Field = field("Sweep from", f0Input, { unit: "Hz" });
+  const f1Field = field("Sweep to", f1Input, { unit: "Hz" });
+  const recField = field("Recording (handle acceleration)", recSelect, { hint: "drives the model with the measured ride" });
+  const durField = field("Duration", durInput, { unit: "s" });
+  const rateField = field("Sample rate", rateInput, { unit: "Hz" });
+  const materialField = field("Isolator material (5-DOF)", materialSelect, { hint: usable.length ? "m5, k5, c5 from the materials catalogue" : "give a material m5, k5 and c5 on the Materials view" });
+
+  const editorSlot = h("div");
+  const saveName = h("input", { type: "text", id: "save-name", placeholder: "name of the new set", maxlength: "200" });
+  const saveField = field("Save the edited values as", saveName);
+  const saveBtn = h("button", { type: "button", class: "btn", id: "save-set", text: "Save as new parameter set" });
+  const saveMsg = h("div", { "aria-live": "polite" });
+  const runBtn = h("button", { type: "submit", class: "btn btn-primary", id: "run-models", text: "Run" });
+  const formMsg = h("div", { "aria-live": "polite" });
+  let editor = null;
+
+  function currentHand() {
+    return handSets.find((s) => String(s.id) === String(setSelect.value));
+  }
+  function drawEditor() {
+    const hand = currentHand();
+    editor = parameterEditor(hand, () => saveBtn.classList.toggle("btn-primary", editor.changed()));
+    replace(editorSlot, h("details", { class: "param-details", open: true }, h("summary", {}, `Parameters of “${hand.name}”`, hand.is_preset ? " (preset, read-only: edits run inline and can be saved as a new set)" : ""), editor.el,
+      hand.source ? h("p", { class: "muted", text: `Source: ${hand.source}` }) : null,
+      h("div", { class: "row" }, saveField, saveBtn), saveMsg));
+  }
+  setSelect.addEventListener("change", () => {
+    state.set = setSelect.value;
+    drawEditor();
+    sync();
+  });
+
+  function sync() {
+    const kind = inputSelect.value;
+    state.input = kind;
+    ampField.classList.toggle("hidden", kind === "recording");
+    freqField.classList.toggle("hidden", kind !== "sine");
+    f0Field.classList.toggle("hidden", kind !== "sweep");
+    f1Field.classList.toggle("hidden", kind !== "sweep");
+    recField.classList.toggle("hidden", kind !== "recording");
+    materialField.classList.toggle("hidden", state.model === "4dof");
+    const unit = kind === "impulse" ? (state.excitation === "force" ? "N s" : "m/s") : state.excitation === "force" ? "N" : "m/s^2";
+    ampField.querySelector(".unit").textContent = unitLabel(unit);
+    if (kind === "recording" && state.excitation !== "motion") {
+      state.excitation = "motion";
+      excGroup.querySelector('input[value="motion"]').checked = true;
+    }
+    ctx.setParams({ model: state.model, set: setSelect.value, material: materialSelect.value, input: kind, exc: state.excitation, amp: ampInput.value, freq: freqInput.value, f0: f0Input.value, f1: f1Input.value, rec: recSelect.value, dur: durInput.value, fs: rateInput.value, q: state.quantity, seg: state.segment, layout: state.layout });
+  }
+  for (const el of [inputSelect, materialSelect, recSelect]) el.addEventListener("change", sync);
+  for (const el of [ampInput, freqInput, f0Input, f1Input, durInput, rateInput]) el.addEventListener("change", sync);
+
+  const form = h("form", { novalidate: true, id: "model-form" },
+    modelGroup,
+    field("Hand parameter set (4-DOF)", setSelect),
+    materialField,
+    excGroup,
+    h("div", { class: "form-grid" }, field("Input", inputSelect), ampField, freqField, f0Field, f1Field, recField, durField, rateField),
+    formMsg,
+    h("div", { class: "form-actions" }, runBtn));
+  replace(controls, h("h2", { text: "Model and input" }), form, editorSlot);
+  drawEditor();
+  sync();
+
+  saveBtn.addEventListener("click", async () => {
+    replace(saveMsg);
+    const values = editor.values();
+    saveField.setError("");
+    if (!values) {
+      replace(saveMsg, note("error", "Fix the marked values first."));
+      return;
+    }
+    const name = saveName.value.trim();
+    if (!name) {
+      saveField.setError("Give the new set a name.");
+      return;
+    }
+    try {
+      const saved = await api.post("/api/parameter-sets", { ...values, name, kind: "4dof", source: `edited from ${currentHand().name}` });
+      handSets.push(saved);
+      setSelect.appendChild(h("option", { value: String(saved.id), text: saved.name }));
+      setSelect.value = String(saved.id);
+      saveName.value = "";
+      drawEditor();
+      sync();
+      replace(saveMsg, note("success", `Saved as “${saved.name}”.`));
+    } catch (err) {
+      if (err.status === 409) saveField.setError(err.detail);
+      editor.showServerErrors(err);
+      replace(saveMsg, errorBox(err, "Not saved"));
+    }
+  });
+
+  function buildInput() {
+    const kind = inputSelect.value;
+    const out = { kind: kind === "recording" ? "recording" : kind };
+    const errors = [];
+    const numberOf = (input, row, name) => {
+      const x = parseNumber(input.value);
+      if (x === null || Number.isNaN(x) || x <= 0) {
+        row.setError("a positive number is needed");
+        errors.push(name);
+        return null;
+      }
+      row.setError("");
+      return x;
+    };
+    if (kind !== "recording") out.amplitude = numberOf(ampInput, ampField, "amplitude");
+    if (kind === "sine") out.frequency_hz = numberOf(freqInput, freqField, "frequency");
+    if (kind === "sweep") {
+      out.start_hz = numberOf(f0Input, f0Field, "start");
+      out.end_hz = numberOf(f1Input, f1Field, "end");
+    }
+    if (kind === "recording") {
+      if (!recSelect.value) {
+        recField.setError("store a recording first");
+        errors.push("recording");
+      }
+      out.recording_id = Number(recSelect.value);
+      out.channel = 0;
+    }
+    const duration = numberOf(durInput, durField, "duration");
+    const rate = numberOf(rateInput, rateField, "rate");
+    return { input: out, duration, rate, errors };
+  }
+
+  async function run() {
+    replace(formMsg);
+    const hand = editor.values();
+    if (!hand) {
+      replace(formMsg, note("error", "Some parameter values are not valid: see the marked cells."));
+      return;
+    }
+    const { input, duration, rate, errors } = buildInput();
+    if (errors.length) return;
+    const models = [];
+    if (state.model !== "5dof") models.push({ key: "4dof", label: "4-DOF bare", set: hand });
+    if (state.model !== "4dof") {
+      const mat = usable.find((m) => String(m.id) === String(materialSelect.value));
+      if (!mat) {
+        replace(formMsg, note("error", "The 5-DOF model needs a material with mass, stiffness and damping (Materials view)."));
+        return;
+      }
+      models.push({ key: "5dof", label: "5-DOF isolator", set: withIsolator(hand, mat), material: mat });
+    }
+    runBtn.disabled = true;
+    purgeAll(results);
+    replace(results, loading("Simulating…"));
+    try {
+      const body = (set) => ({ parameter_set: set, excitation: state.excitation, input, duration_s: duration, sample_rate_hz: rate });
+      const [timeRuns, freq, modeSets] = await Promise.all([
+        Promise.all(models.map((m) => api.post("/api/simulations/time-response", body(m.set)).then((resp) => ({ ...m, resp })))),
+        api.post("/api/simulations/frequency-response", { parameter_sets: models.map((m) => m.set), start_hz: 1, stop_hz: 2000, n_frequencies: 400 }, { query: { format: "plotly" } }).catch((err) => ({ error: err })),
+        Promise.all(models.map((m) => api.post("/api/simulations/modes", { parameter_set: m.set }).then((resp) => ({ ...m, resp })).catch((err) => ({ ...m, error: err })))),
+      ]);
+      showResults(timeRuns, freq, modeSets);
+    } catch (err) {
+      const rest = showFieldErrors({ duration_s: durField, sample_rate_hz: rateField, amplitude: ampField, frequency_hz: freqField, start_hz: f0Field, end_hz: f1Field, recording_id: recField }, err);
+      editor.showServerErrors(err);
+      replace(results, errorBox({ detail: err.detail, errors: rest }, "The simulation failed"));
+    } finally {
+      runBtn.disabled = false;
+    }
+  }
+  form.addEventListener("submit", (ev) => {
+    ev.preventDefault();
+    sync();
+    run();
+  });
+
+  function showResults(runs, freq, modeSets) {
+    const out = [];
+    // Time plots: quantity and segment pickers, overlay (paper Fig. 7/8) or side by side.
+    const allNames = runs[0] ? series(runs[0].resp, "acceleration").names : [];
+    const segSelect = select([{ value: "all", label: "all segments" }, ...allNames.map((n) => ({ value: n, label: n }))], allNames.includes(state.segment) || state.segment === "all" ? state.segment : "all", { id: "segment" });
+    const qSelect = select(Object.entries(QUANTITIES).map(([k, v]) => ({ value: k, label: `${v.label} [${unitLabel(v.unit)}]` })), state.quantity, { id: "quantity" });
+    const layoutGroup = radioGroup("layout", "Layout", [{ value: "overlay", label: "overlaid (Fig. 7/8)" }, { value: "side", label: "side by side" }], state.layout, (v) => {
+      state.layout = v;
+      sync();
+      drawTime();
+    });
+    const timeSlot = h("div");
+    function drawTime() {
+      purgeAll(timeSlot);
+      const segs = segSelect.value === "all" ? "all" : [segSelect.value];
+      const inputUnit = runs[0].resp.input_unit ? ` · input in ${unitLabel(runs[0].resp.input_unit)}` : "";
+      if (state.layout === "side" && runs.length > 1) {
+        replace(timeSlot, h("div", { class: "grid-2" }, runs.map((r) => figureBlock(timeFigure([r], state.quantity, segs), { title: `${r.label}: ${QUANTITIES[state.quantity].label}`, filename: `model-${r.key}-${state.quantity}`, height: 340 }))));
+      } else {
+        replace(timeSlot, figureBlock(timeFigure(runs, state.quantity, segs), { title: `Segment ${QUANTITIES[state.quantity].label} over time${runs.length > 1 ? " (solid: 4-DOF bare, dashed: 5-DOF isolator)" : ""}`, filename: `models-${state.quantity}`, height: 380, note: `${inputUnit ? inputUnit.slice(3) : ""}` }));
+      }
+    }
+    segSelect.addEventListener("change", () => {
+      state.segment = segSelect.value;
+      sync();
+      drawTime();
+    });
+    qSelect.addEventListener("change", () => {
+      state.quantity = qSelect.value;
+      sync();
+      drawTime();
+    });
+    out.push(h("section", { class: "panel", "aria-labelledby": "time-title" }, h("h2", { id: "time-title", text: "Time response" }),
+      h("div", { class: "toolbar" }, field("Quantity", qSelect), field("Segment", segSelect), runs.length > 1 ? layoutGroup : null), timeSlot));
+
+    // Solver difference and segment metrics.
+    const solverRows = runs.map((r) => ({ model: r.label, diff: pick(r.resp, ["solver_max_difference", "solver_difference"]), method: r.resp.solver ? `${r.resp.solver.discretisation || "exact discretisation"} vs ${r.resp.solver.ivp_method || "solve_ivp"}` : "" }));
+    out.push(h("section", { class: "panel", "aria-labelledby": "solver-title" }, h("h2", { id: "solver-title", text: "Peaks and solver check" }),
+      h("p", { class: "muted", text: "Each run is solved twice: the exact zero-order-hold discretisation of the state space and an adaptive implicit ODE solver. The difference is the largest gap between the two acceleration curves relative to the largest peak." }),
+      dataTable([
+        { key: "model", label: "Model" },
+        { key: "method", label: "Solvers compared" },
+        { key: "diff", label: "Max. difference", unit: "% of peak", numeric: true, render: (r) => (r.diff === null ? "–" : num(100 * r.diff, 3)), csv: (r) => (r.diff === null ? "" : 100 * r.diff) },
+      ], solverRows, { filename: "models-solver-difference" }),
+      h("h3", { text: "Segment metrics", style: { marginTop: "0.8rem" } }),
+      dataTable([
+        { key: "model", label: "Model" },
+        { key: "name", label: "Segment" },
+        { key: "peak_acceleration_m_per_s2", label: "Peak acceleration", unit: "m/s^2", numeric: true, render: (m) => num(pick(m, ["peak_acceleration_m_per_s2", "peak_m_per_s2"])), value: (m) => pick(m, ["peak_acceleration_m_per_s2", "peak_m_per_s2"]) },
+        { key: "time_of_peak_s", label: "Time of peak", unit: "s", numeric: true, render: (m) => num(m.time_of_peak_s) },
+        { key: "settling_time_s", label: "Settling time (2 %)", unit: "s", numeric: true, render: (m) => num(m.settling_time_s) },
+        { key: "rms_acceleration_m_per_s2", label: "RMS acceleration", unit: "m/s^2", numeric: true, render: (m) => num(pick(m, ["rms_acceleration_m_per_s2", "rms_m_per_s2"])), value: (m) => pick(m, ["rms_acceleration_m_per_s2", "rms_m_per_s2"]) },
+        { key: "final_displacement_m", label: "Final displacement", unit: "m", numeric: true, render: (m) => num(m.final_displacement_m) },
+      ], metricsRows(runs), { filename: "models-segment-metrics" })));
+
+    // Transmissibility (server figure).
+    const trSection = h("section", { class: "panel", "aria-labelledby": "tr-title" }, h("h2", { id: "tr-title", text: "Transmissibility" }));
+    if (freq && freq.error) trSection.appendChild(errorBox(freq.error, "The frequency response could not be computed"));
+    else trSection.appendChild(figureBlock(freq, { title: "Transmissibility |X_i / X_handle| and phase", filename: "models-transmissibility", height: 560 }));
+    out.push(trSection);
+
+    // Modes.
+    const modeRows = [];
+    for (const ms of modeSets) {
+      if (ms.error) continue;
+      const damped = ms.resp.damped || ms.resp.modes || [];
+      const undamped = ms.resp.undamped_frequencies_hz || [];
+      damped.forEach((d, i) => modeRows.push({ model: ms.label, mode: i + 1, undamped: undamped[i] ?? null, damped: pick(d, ["damped_frequency_hz", "frequency_hz"]), zeta: pick(d, ["damping_ratio", "zeta"]), dominant: d.dominant_segment || "" }));
+      for (const o of ms.resp.overdamped || []) modeRows.push({ model: ms.label, mode: "overdamped", undamped: null, damped: null, zeta: null, dominant: `real root ${num(o.rate_per_s ?? o.root ?? o.sigma, 4)} 1/s` });
+    }
+    const modeErr = modeSets.find((m) => m.error);
+    out.push(h("section", { class: "panel", "aria-labelledby": "modes-title" }, h("h2", { id: "modes-title", text: "Modes" }),
+      modeErr ? errorBox(modeErr.error, "Modes could not be computed") : null,
+      dataTable([
+        { key: "model", label: "Model" },
+        { key: "mode", label: "Mode" },
+        { key: "undamped", label: "Undamped natural frequency", unit: "Hz", numeric: true, render: (r) => num(r.undamped) },
+        { key: "damped", label: "Damped frequency", unit: "Hz", numeric: true, render: (r) => num(r.damped) },
+        { key: "zeta", label: "Damping ratio ζ", unit: "1", numeric: true, render: (r) => num(r.zeta, 3) },
+        { key: "dominant", label: "Notes" },
+      ], modeRows, { filename: "models-modes", emptyText: "No modes returned." })));
+    replace(results, out);
+    drawTime();
+  }
+
+  if (p.run !== "0") run();
+  return () => purgeAll(root);
+}
+
+registerView({ name: "models", title: "Models", order: 20, render });
+
+

@@ -1,0 +1,299 @@
+// One recording: metadata, a time plot that stays fast for tens of millions of samples (the server decimates;
+// zooming asks /samples for the visible window only), FFT / PSD / third-octave spectra with a Wh toggle, and the
+// ISO 5349-1 metrics with A(8) for a typed daily exposure time, colour-coded against the EU values.
+
+import * as api from "../api.js";
+import { registerView } from "../router.js";
+import { isSynthetic, refreshBanner } from "../firstrun.js";
+import { figureBlock, lineFigure, purgeAll } from "../plots.js";
+import { materialLabel } from "./recordings.js";
+import { h, replace, append, dataTable, field, fmt, num, duration, dateTime, bytes, loading, errorBox, note, select, syntheticBadge, parseNumber, radioGroup, debounce, exposureClass, exposureWords, unitLabel, EU_EAV_M_PER_S2, EU_ELV_M_PER_S2 } from "../util.js";
+
+const MAX_POINTS = 4000;
+
+/** {t, y, unit} from a /samples answer, whatever the exact field names. */
+export function samplesSeries(ans) {
+  const t = ans.time_s || ans.t_s || ans.times_s || ans.t || ans.x || [];
+  const y = ans.values || ans.samples || ans.y || ans.value || [];
+  return { t, y, unit: ans.unit || "m/s^2", decimated: ans.decimated ?? ans.is_decimated ?? (ans.n_source_samples ? ans.n_source_samples > t.length : null), method: ans.method || ans.decimation || null };
+}
+
+function metaList(rec, materialsById) {
+  const c = rec.conditions || {};
+  const rows = [
+    ["Material on the handle", materialLabel(rec, materialsById)],
+    ["File", `${rec.original_filename || "–"} (${(rec.source_format || "").toUpperCase()}${rec.file_size_bytes ? ", " + bytes(rec.file_size_bytes) : ""})`],
+    ["Sample rate", fmt(rec.sample_rate_hz, "Hz", 7)],
+    ["Samples per channel", rec.n_samples !== undefined ? Number(rec.n_samples).toLocaleString("en-US") : "–"],
+    ["Duration", `${fmt(rec.duration_s, "s", 5)} (${duration(rec.duration_s)})`],
+    ["Vehicle or tool", rec.vehicle_or_tool || c.vehicle_or_tool || "–"],
+    ["Speed", rec.speed_kmh !== null && rec.speed_kmh !== undefined ? fmt(rec.speed_kmh, "km/h", 3) : "–"],
+    ["Surface", rec.surface || c.surface || "–"],
+    ["Operator", rec.operator || c.operator || "–"],
+    ["Start time", rec.start_time ? dateTime(rec.start_time) : "–"],
+    ["Uploaded", dateTime(rec.created_at)],
+    ["Notes", rec.notes || "–"],
+  ];
+  return h("dl", { class: "meta-list" }, rows.map(([k, v]) => [h("dt", { text: k }), h("dd", { text: v })]));
+}
+
+function channelLabel(ch, i) {
+  const name = ch.name || `channel ${i}`;
+  return `${name}${ch.axis ? ` (${ch.axis})` : ""} [${unitLabel(ch.unit)}]`;
+}
+
+/** The time plot: overview from the server, window detail on zoom. */
+function timePlot(recId, channelIndex, channel, rec) {
+  const status = h("span", { class: "muted plot-status", "aria-live": "polite" });
+  const unit = channel ? channel.unit : "m/s^2";
+  let requestNo = 0;
+  const block = figureBlock(null, {
+    title: "Time signal",
+    filename: `recording-${recId}-time`,
+    height: 340,
+    note: status,
+    onRelayout: debounce((ev) => {
+      if (ev["xaxis.autorange"] || ev.autosize) load(null, null);
+      else if (ev["xaxis.range[0]"] !== undefined || ev["xaxis.range"]) {
+        const range = ev["xaxis.range"] || [ev["xaxis.range[0]"], ev["xaxis.range[1]"]];
+        load(Number(range[0]), Number(range[1]));
+      }
+    }, 120),
+  });
+  async function load(start, end) {
+    const my = ++requestNo;
+    status.textContent = start === null ? "Loading the overview…" : `Loading ${num(start, 4)}–${num(end, 4)} s…`;
+    try {
+      const query = { channel: channelIndex, max_points: MAX_POINTS };
+      if (start !== null) {
+        query.start_s = Math.max(0, start);
+        query.end_s = Math.max(query.start_s, end);
+      }
+      const t0 = performance.now();
+      const ans = await api.get(`/api/recordings/${recId}/samples`, query);
+      if (my !== requestNo) return;
+      const s = samplesSeries(ans);
+      const fig = lineFigure([{ x: s.t, y: s.y, name: channel ? channel.name : "signal" }], { xTitle: "time [s]", yTitle: `acceleration [${unitLabel(s.unit || unit)}]` });
+      fig.layout.showlegend = false;
+      if (start !== null) fig.layout.xaxis.range = [start, end];
+      fig.layout.uirevision = "keep";
+      await block.update(fig);
+      const ms = Math.round(performance.now() - t0);
+      const full = rec.n_samples ? Number(rec.n_samples).toLocaleString("en-US") : "?";
+      status.textContent = `${s.t.length.toLocaleString("en-US")} points shown of ${full} samples${s.decimated ? " (min–max decimated; zoom in for the detail)" : " (full resolution)"} · ${ms} ms`;
+    } catch (err) {
+      if (my !== requestNo) return;
+      status.textContent = "";
+      block.insertBefore(errorBox(err, "The samples could not be loaded"), block.plot);
+    }
+  }
+  block.load = load;
+  return block;
+}
+
+const SPECTRUM_KINDS = [
+  { value: "third-octave", label: "Third-octave" },
+  { value: "fft", label: "FFT" },
+  { value: "psd", label: "PSD" },
+];
+
+function spectrumSection(recId, ctx) {
+  let kind = ctx.params.kind || "third-octave";
+  let weighting = ctx.params.w || "wh";
+  const slot = h("div", {}, loading("Computing the spectrum…"));
+  const kindGroup = radioGroup("spec-kind", "Spectrum", SPECTRUM_KINDS, kind, (v) => {
+    kind = v;
+    ctx.setParams({ kind: v });
+    load();
+  });
+  const wGroup = radioGroup("spec-w", "Frequency weighting", [{ value: "wh", label: "Wh (ISO 5349-1)" }, { value: "none", label: "none" }], weighting, (v) => {
+    weighting = v;
+    ctx.setParams({ w: v });
+    load();
+  });
+  const section = h("section", { class: "panel", "aria-labelledby": "spec-title" }, h("h2", { id: "spec-title", text: "Spectrum" }), h("div", { class: "toolbar" }, kindGroup, wGroup), slot);
+  let block = null;
+  async function load() {
+    const channel = ctx.params.ch || 0;
+    replace(slot, loading("Computing the spectrum…"));
+    try {
+      const fig = await api.get(`/api/recordings/${recId}/spectrum`, { kind, weighting, channel, format: "plotly" });
+      if (block) block.purge();
+      block = figureBlock(fig, { title: `${SPECTRUM_KINDS.find((k) => k.value === kind).label} spectrum, ${weighting === "wh" ? "Wh-weighted" : "unweighted"}`, filename: `recording-${recId}-${kind}-${weighting}`, height: 360 });
+      replace(slot, block);
+    } catch (err) {
+      replace(slot, errorBox(err, "The spectrum could not be computed"));
+    }
+  }
+  section.load = load;
+  return section;
+}
+
+function metricsValue(obj, ...keys) {
+  for (const k of keys) if (obj && obj[k] !== undefined && obj[k] !== null) return obj[k];
+  return null;
+}
+
+function metricsSection(recId, ctx) {
+  const hoursInput = h("input", { type: "text", inputmode: "decimal", id: "exposure-hours", value: ctx.params.hours || "8", size: "5" });
+  const hoursField = field("Daily exposure time", hoursInput, { unit: "h", hint: "time per day on this tool/vehicle" });
+  const slot = h("div", {}, loading("Computing metrics…"));
+  const section = h("section", { class: "panel", "aria-labelledby": "metrics-title" },
+    h("div", { class: "panel-head" }, h("h2", { id: "metrics-title", text: "ISO 5349-1 metrics" })),
+    h("div", { class: "toolbar" }, hoursField),
+    h("div", { class: "legend-eu", "aria-label": "Colour code" },
+      h("span", {}, h("span", { class: "pill level-green", text: "green" }), ` A(8) below the EU action value ${EU_EAV_M_PER_S2} m/s²`),
+      h("span", {}, h("span", { class: "pill level-amber", text: "amber" }), ` at or above the action value`),
+      h("span", {}, h("span", { class: "pill level-red", text: "red" }), ` at or above the limit value ${EU_ELV_M_PER_S2} m/s²`)),
+    slot);
+  const onHours = debounce(() => {
+    const x = parseNumber(hoursInput.value);
+    if (x === null || Number.isNaN(x) || x <= 0 || x > 24) {
+      hoursField.setError("Enter hours between 0 and 24.");
+      return;
+    }
+    hoursField.setError("");
+    ctx.setParams({ hours: hoursInput.value });
+    load();
+  }, 350);
+  hoursInput.addEventListener("input", onHours);
+
+  async function load() {
+    const hours = parseNumber(hoursInput.value) || 8;
+    replace(slot, loading("Computing metrics…"));
+    try {
+      const ans = await api.get(`/api/recordings/${recId}/analysis`, { exposure_hours: hours });
+      replace(slot, renderMetrics(ans, hours, recId));
+    } catch (err) {
+      replace(slot, errorBox(err, "The metrics could not be computed"));
+    }
+  }
+  section.load = load;
+  return section;
+}
+
+function renderMetrics(ans, hours, recId) {
+  const channels = ans.channels || [];
+  const out = h("div", {});
+  const ex = ans.exposure || ans;
+  const ahv = metricsValue(ex, "a_hv_m_per_s2", "a_hv");
+  const a8 = metricsValue(ex, "a8_m_per_s2", "A8_m_per_s2", "a8");
+  const tEav = metricsValue(ex, "time_to_eav_h", "time_to_eav_hours");
+  const tElv = metricsValue(ex, "time_to_elv_h", "time_to_elv_hours");
+  const points = metricsValue(ex, "points", "exposure_points");
+  const kpi = (label, value, cls = "", title = "") => h("div", { class: "kpi", title }, h("div", { class: "kpi-label", text: label }), h("div", { class: ["kpi-value", cls], text: value }));
+  append(out, h("div", { class: "kpis", id: "exposure-kpis" },
+    kpi("a_hv (vector sum)", fmt(ahv, "m/s^2"), exposureClass(ahv), "root-sum-of-squares of the Wh-weighted axis values (ISO 5349-1 eq. 2)"),
+    kpi(`A(8) for ${num(hours)} h`, fmt(a8, "m/s^2"), exposureClass(a8), exposureWords(a8)),
+    kpi("Time to EAV 2.5 m/s²", tEav === null ? "–" : duration(Number(tEav) * 3600)),
+    kpi("Time to ELV 5 m/s²", tElv === null ? "–" : duration(Number(tElv) * 3600)),
+    points !== null ? kpi("Exposure points", num(points, 3)) : null));
+  if (a8 !== null) out.appendChild(h("p", { class: exposureClass(a8), id: "exposure-verdict", text: `A(8) = ${fmt(a8, "m/s^2", 3)}: ${exposureWords(a8)}.` }));
+  const columns = [
+    { key: "name", label: "Channel", value: (c) => c.name || c.channel },
+    { key: "axis", label: "Axis", value: (c) => c.axis || "–" },
+    { key: "rms", label: "RMS unweighted", unit: "m/s^2", numeric: true, value: (c) => metricsValue(c, "rms_m_per_s2", "rms"), render: (c) => num(metricsValue(c, "rms_m_per_s2", "rms")) },
+    { key: "a_hw", label: "a_hw (Wh RMS)", unit: "m/s^2", numeric: true, value: (c) => metricsValue(c, "a_hw_m_per_s2", "rms_wh_m_per_s2", "a_hw"), render: (c) => num(metricsValue(c, "a_hw_m_per_s2", "rms_wh_m_per_s2", "a_hw")), cellClass: (c) => exposureClass(metricsValue(c, "a_hw_m_per_s2", "rms_wh_m_per_s2", "a_hw")) },
+    { key: "peak", label: "Peak", unit: "m/s^2", numeric: true, value: (c) => metricsValue(c, "peak_m_per_s2", "peak"), render: (c) => num(metricsValue(c, "peak_m_per_s2", "peak")) },
+    { key: "crest", label: "Crest factor", unit: "1", numeric: true, value: (c) => metricsValue(c, "crest_factor"), render: (c) => num(metricsValue(c, "crest_factor"), 3) },
+    { key: "a8", label: "A(8) this axis", unit: "m/s^2", numeric: true, value: (c) => metricsValue(c, "a8_m_per_s2"), render: (c) => num(metricsValue(c, "a8_m_per_s2")), cellClass: (c) => exposureClass(metricsValue(c, "a8_m_per_s2")) },
+  ].filter((col) => col.key !== "a8" || channels.some((c) => metricsValue(c, "a8_m_per_s2") !== null));
+  out.appendChild(dataTable(columns, channels, { filename: `recording-${recId}-metrics`, sortKey: null }));
+  const notes = ans.notes || ans.warnings || [];
+  if (notes.length) out.appendChild(h("ul", { class: "muted" }, notes.map((n) => h("li", { text: n }))));
+  return out;
+}
+
+async function render(root, ctx) {
+  const recId = ctx.arg;
+  if (!recId) {
+    ctx.navigate("recordings");
+    return null;
+  }
+  replace(root, loading("Loading the recording…"));
+  let rec;
+  let materials = [];
+  try {
+    [rec, materials] = await Promise.all([api.get(`/api/recordings/${recId}`), api.listAll("/api/materials").catch(() => [])]);
+  } catch (err) {
+    replace(root, h("p", { class: "breadcrumb" }, h("a", { href: ctx.href("recordings"), text: "← Recordings" })), errorBox(err, err.status === 404 ? "No such recording" : "The recording could not be loaded"));
+    return null;
+  }
+  const byId = new Map(materials.map((m) => [m.id, m]));
+  const channels = rec.channels || [];
+  const chIndex = Math.min(Number(ctx.params.ch || 0), Math.max(0, channels.length - 1));
+  ctx.params.ch = chIndex;
+  const synthetic = isSynthetic(rec);
+
+  const del = h("button", { type: "button", class: "btn btn-danger", text: "Delete recording" });
+  const msg = h("div", { "aria-live": "polite" });
+  del.addEventListener("click", () => {
+    const yes = h("button", { type: "button", class: "btn btn-danger btn-small", text: "Yes, delete it and its samples" });
+    const no = h("button", { type: "button", class: "btn btn-small", text: "Keep" });
+    replace(msg, h("div", { class: "alert alert-warn" }, h("span", { text: `Delete “${rec.name}” for good? ` }), yes, " ", no));
+    no.addEventListener("click", () => replace(msg));
+    yes.addEventListener("click", async () => {
+      try {
+        await api.del(`/api/recordings/${rec.id}`);
+        await refreshBanner();
+        ctx.navigate("recordings");
+      } catch (err) {
+        replace(msg, errorBox(err, "Not deleted"));
+      }
+    });
+  });
+
+  const chSelect = select(channels.map((c, i) => ({ value: i, label: channelLabel(c, i) })), chIndex, { id: "channel-select" });
+  const head = h("div", { class: "view-head" },
+    h("div", { class: "view-head-text" },
+      h("p", { class: "breadcrumb" }, h("a", { href: ctx.href("recordings"), text: "← Recordings" })),
+      h("h1", {}, h("span", { text: rec.name }), synthetic ? [" ", syntheticBadge()] : null),
+      h("p", { class: "lead", text: `${materialLabel(rec, byId)} · ${channels.length} channel${channels.length === 1 ? "" : "s"} · ${fmt(rec.sample_rate_hz, "Hz", 6)} · ${duration(rec.duration_s)}` })),
+    h("div", { class: "row" },
+      h("a", { class: "btn", href: `/api/recordings/${rec.id}/file`, download: rec.original_filename || "", text: "Original file" }),
+      h("a", { class: "btn", href: ctx.href("compare", null, rec.material_id ? { with: rec.id } : { baseline: rec.id }), text: "Compare…" }),
+      del));
+  if (synthetic) head.appendChild(note("info", "This recording was generated from the hand-arm models (synthetic example set), not measured."));
+
+  const metrics = metricsSection(rec.id, ctx);
+  const spectrum = spectrumSection(rec.id, ctx);
+  const timeSlot = h("div");
+  const channelBar = h("div", { class: "toolbar" }, field("Channel", chSelect));
+  const info = h("section", { class: "panel", "aria-labelledby": "info-title" }, h("h2", { id: "info-title", text: "About this recording" }), metaList(rec, byId),
+    channels.length ? h("h3", { text: "Channels", style: { marginTop: "0.9rem" } }) : null,
+    channels.length ? dataTable([
+      { key: "index", label: "#", numeric: true, value: (c) => c.index },
+      { key: "name", label: "Name" },
+      { key: "unit", label: "Unit", value: (c) => unitLabel(c.unit) },
+      { key: "axis", label: "Axis", value: (c) => c.axis || "–" },
+      { key: "sensitivity", label: "Sensitivity", unit: "mV/(m/s^2)", numeric: true, value: (c) => c.sensitivity_mv_per_m_per_s2 ?? null, render: (c) => num(c.sensitivity_mv_per_m_per_s2) },
+      { key: "min_value", label: "Min", numeric: true, render: (c) => fmt(c.min_value, c.unit) },
+      { key: "max_value", label: "Max", numeric: true, render: (c) => fmt(c.max_value, c.unit) },
+    ], channels.map((c, i) => ({ index: i, ...c })), { filename: `recording-${rec.id}-channels` }) : null);
+
+  replace(root, head, msg, h("section", { class: "panel", "aria-label": "Time signal" }, channelBar, timeSlot), h("div", { class: "grid-2" }, metrics, spectrum), info);
+
+  let tp = null;
+  function drawTime() {
+    if (tp) tp.purge();
+    const idx = Number(ctx.params.ch || 0);
+    tp = timePlot(rec.id, idx, channels[idx], rec);
+    replace(timeSlot, tp);
+    requestAnimationFrame(() => tp.load(null, null));
+  }
+  chSelect.addEventListener("change", () => {
+    ctx.setParams({ ch: chSelect.value });
+    ctx.params.ch = chSelect.value;
+    drawTime();
+    spectrum.load();
+  });
+  if (!channels.length) replace(timeSlot, note("warn", "This recording has no channels."));
+  else {
+    drawTime();
+    spectrum.load();
+  }
+  metrics.load();
+  return () => purgeAll(root);
+}
+
+registerView({ name: "recording", title: "Recording", nav: false, navParent: "recordings", render });

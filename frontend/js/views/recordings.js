@@ -1,0 +1,249 @@
+// Recordings: upload (drag-and-drop or file picker, metadata form, a real progress bar from XMLHttpRequest
+// upload events, server validation errors next to the form) and a sortable, searchable list.
+
+import * as api from "../api.js";
+import { registerView } from "../router.js";
+import { isSynthetic, refreshBanner } from "../firstrun.js";
+import { h, replace, append, dataTable, field, num, bytes, duration, dateTime, loading, empty, errorBox, note, showFieldErrors, parseNumber, select, syntheticBadge, debounce } from "../util.js";
+
+const ACCEPT = ".csv,.txt,.lvm,.tdms";
+
+export function materialLabel(rec, materialsById) {
+  if (rec.material && rec.material.name) return rec.material.name;
+  if (rec.material_name) return rec.material_name;
+  if (rec.material_id && materialsById && materialsById.has(rec.material_id)) return materialsById.get(rec.material_id).name;
+  return rec.material_id ? `material #${rec.material_id}` : "none (bare handle)";
+}
+
+function uploadPanel(materials, onUploaded) {
+  let file = null;
+  let current = null;
+  const fileInput = h("input", { type: "file", id: "upload-file", accept: ACCEPT, class: "visually-hidden", name: "file" });
+  const chosen = h("div", { class: "file-chosen", "aria-live": "polite" });
+  const drop = h("div", { class: "dropzone", tabindex: "0", role: "button", id: "dropzone", "aria-describedby": "dropzone-hint" },
+    h("strong", { text: "Drop a recording here" }), " or ", h("span", { class: "btn-link", text: "choose a file" }),
+    h("div", { id: "dropzone-hint", class: "hint", text: "CSV, LabVIEW LVM or NI TDMS; the format is detected from the content." }),
+    chosen);
+  const fileLabel = h("label", { for: "upload-file", class: "visually-hidden", text: "Recording file" });
+
+  const fields = {};
+  const nameInput = h("input", { type: "text", name: "name", maxlength: "300", autocomplete: "off", placeholder: "from the file name" });
+  fields.name = field("Name", nameInput);
+  const materialSelect = select([{ value: "", label: "none (bare handle)" }, ...materials.map((m) => ({ value: m.id, label: m.name }))], "", { name: "material_id" });
+  fields.material_id = field("Material on the handle", materialSelect);
+  const sensInput = h("input", { type: "text", inputmode: "decimal", name: "sensitivity", placeholder: "already in m/s²" });
+  const sensUnit = select([{ value: "mv_per_g", label: "mV/g" }, { value: "mv_per_m_per_s2", label: "mV/(m/s²)" }], "mv_per_g", { name: "sensitivity_unit", "aria-label": "Sensitivity unit" });
+  const sensRow = field("Sensor sensitivity", sensInput, { hint: "only for channels recorded in V or mV" });
+  sensRow.querySelector(".input-plain").append(sensUnit);
+  sensRow.querySelector(".input-plain").classList.add("input-pair");
+  fields.sensitivity_mv_per_g = sensRow;
+  fields.sensitivity_mv_per_m_per_s2 = sensRow;
+  const axisSelect = select([{ value: "", label: "as in the file / unknown" }, "x", "y", "z"], "", { name: "axis" });
+  fields.axis = field("Axis", axisSelect);
+  const rateInput = h("input", { type: "text", inputmode: "decimal", name: "sample_rate_hz", placeholder: "from the file" });
+  fields.sample_rate_hz = field("Sample rate", rateInput, { unit: "Hz", hint: "only for files without a time column" });
+  const toolInput = h("input", { type: "text", name: "vehicle_or_tool", maxlength: "300", placeholder: "e.g. city bike" });
+  fields.vehicle_or_tool = field("Vehicle or tool", toolInput);
+  const speedInput = h("input", { type: "text", inputmode: "decimal", name: "speed_kmh" });
+  fields.speed_kmh = field("Speed", speedInput, { unit: "km/h" });
+  const surfaceInput = h("input", { type: "text", name: "surface", maxlength: "300", placeholder: "e.g. plain asphalt" });
+  fields.surface = field("Surface", surfaceInput);
+  const operatorInput = h("input", { type: "text", name: "operator", maxlength: "300" });
+  fields.operator = field("Operator", operatorInput);
+  const notesInput = h("textarea", { name: "notes", rows: "2" });
+  fields.notes = field("Notes", notesInput);
+  fields.notes.classList.add("wide");
+  fields.file = field("File", h("input", { type: "hidden" }));
+  fields.file.classList.add("hidden");
+
+  const progress = h("progress", { max: "100", value: "0", id: "upload-progress", "aria-label": "Upload progress" });
+  const progressText = h("span", { class: "progress-text", text: "" });
+  const progressRow = h("div", { class: "progress hidden" }, progress, progressText);
+  const general = h("div", { class: "form-general", "aria-live": "polite" });
+  const submit = h("button", { type: "submit", class: "btn btn-primary", text: "Upload", id: "upload-submit" });
+  const cancel = h("button", { type: "button", class: "btn hidden", text: "Cancel upload" });
+
+  const form = h("form", { class: "upload-form", novalidate: true, "aria-label": "Upload a recording" },
+    fileLabel, fileInput, drop,
+    h("div", { class: "form-grid" }, fields.name, fields.material_id, sensRow, fields.axis, fields.sample_rate_hz, fields.vehicle_or_tool, fields.speed_kmh, fields.surface, fields.operator, fields.notes),
+    fields.file, progressRow, general, h("div", { class: "form-actions" }, submit, cancel));
+
+  function choose(f) {
+    file = f || null;
+    replace(general);
+    chosen.textContent = file ? `${file.name} · ${bytes(file.size)}` : "";
+    if (file && !nameInput.value) nameInput.placeholder = file.name.replace(/\.[^.]+$/, "");
+  }
+  fileInput.addEventListener("change", () => choose(fileInput.files[0]));
+  drop.addEventListener("click", () => fileInput.click());
+  drop.addEventListener("keydown", (e) => {
+    if (e.key === "Enter" || e.key === " ") {
+      e.preventDefault();
+      fileInput.click();
+    }
+  });
+  for (const type of ["dragenter", "dragover"]) {
+    drop.addEventListener(type, (e) => {
+      e.preventDefault();
+      drop.classList.add("dragover");
+    });
+  }
+  for (const type of ["dragleave", "drop"]) drop.addEventListener(type, () => drop.classList.remove("dragover"));
+  drop.addEventListener("drop", (e) => {
+    e.preventDefault();
+    if (e.dataTransfer && e.dataTransfer.files.length) choose(e.dataTransfer.files[0]);
+  });
+  cancel.addEventListener("click", () => current && current.abort());
+
+  form.addEventListener("submit", (ev) => {
+    ev.preventDefault();
+    for (const row of Object.values(fields)) row.setError("");
+    replace(general);
+    if (!file) {
+      replace(general, note("error", "Choose a file first (drop it on the box above or click it)."));
+      return;
+    }
+    const data = new FormData();
+    data.append("file", file, file.name);
+    let ok = true;
+    const text = (input, key) => {
+      const v = input.value.trim();
+      if (v) data.append(key, v);
+    };
+    const number = (input, key, row, positive = true) => {
+      const x = parseNumber(input.value);
+      if (Number.isNaN(x)) {
+        row.setError("Not a number.");
+        ok = false;
+      } else if (x !== null && positive && x <= 0) {
+        row.setError("Must be > 0.");
+        ok = false;
+      } else if (x !== null && x < 0) {
+        row.setError("Must be ≥ 0.");
+        ok = false;
+      } else if (x !== null) data.append(key, String(x));
+    };
+    text(nameInput, "name");
+    if (!nameInput.value.trim()) data.append("name", file.name.replace(/\.[^.]+$/, ""));
+    if (materialSelect.value) data.append("material_id", materialSelect.value);
+    number(sensInput, sensUnit.value === "mv_per_g" ? "sensitivity_mv_per_g" : "sensitivity_mv_per_m_per_s2", sensRow);
+    if (axisSelect.value) data.append("axis", axisSelect.value);
+    number(rateInput, "sample_rate_hz", fields.sample_rate_hz);
+    text(toolInput, "vehicle_or_tool");
+    number(speedInput, "speed_kmh", fields.speed_kmh, false);
+    text(surfaceInput, "surface");
+    text(operatorInput, "operator");
+    text(notesInput, "notes");
+    if (!ok) return;
+
+    progressRow.classList.remove("hidden");
+    progress.value = 0;
+    progressText.textContent = "0 %";
+    submit.disabled = true;
+    cancel.classList.remove("hidden");
+    const started = performance.now();
+    current = api.upload("/api/recordings", data, (loaded, total, done) => {
+      if (done) {
+        progress.value = 100;
+        progressText.textContent = "100 % sent · the server is reading the file…";
+        return;
+      }
+      const pct = total ? Math.round((100 * loaded) / total) : 0;
+      progress.value = pct;
+      const secs = (performance.now() - started) / 1000;
+      progressText.textContent = `${pct} % · ${bytes(loaded)} of ${bytes(total || file.size)}${secs > 0.5 ? ` · ${bytes(Math.round(loaded / secs))}/s` : ""}`;
+    });
+    current.promise.then((rec) => {
+      progressText.textContent = "Stored.";
+      file = null;
+      fileInput.value = "";
+      chosen.textContent = "";
+      nameInput.value = "";
+      nameInput.placeholder = "from the file name";
+      replace(general, note("success", `Stored “${rec.name}”: ${rec.channels ? rec.channels.length : "?"} channel(s), ${num(rec.sample_rate_hz)} Hz, ${duration(rec.duration_s)}. `, h("a", { href: `#/recording/${rec.id}`, text: "Open it" })));
+      onUploaded(rec);
+    }).catch((err) => {
+      progressRow.classList.add("hidden");
+      const rest = showFieldErrors(fields, err);
+      replace(general, errorBox({ detail: err.detail, errors: rest }, err.status === 413 ? "File too large" : "The recording was not stored"));
+    }).finally(() => {
+      submit.disabled = false;
+      cancel.classList.add("hidden");
+      current = null;
+    });
+  });
+  return form;
+}
+
+async function render(root, ctx) {
+  const head = h("div", { class: "view-head" },
+    h("div", { class: "view-head-text" }, h("h1", { text: "Recordings" }),
+      h("p", { class: "lead", text: "Handle vibration rides from the NI 9234 / LabVIEW chain or any accelerometer export. Upload one ride per material, bare handle included, then open a recording for its ISO 5349-1 metrics and spectra." })));
+  const uploadSlot = h("section", { class: "panel", "aria-labelledby": "upload-title" }, h("h2", { id: "upload-title", text: "Upload a recording" }), loading());
+  const listSlot = h("section", { class: "panel", "aria-labelledby": "list-title" }, loading("Loading recordings…"));
+  append(root, head, h("div", { class: "grid-side" }, uploadSlot, listSlot));
+
+  let materials = [];
+  try {
+    materials = await api.listAll("/api/materials");
+  } catch (err) {
+    uploadSlot.appendChild(errorBox(err, "Materials could not be loaded"));
+  }
+  const byId = new Map(materials.map((m) => [m.id, m]));
+  replace(uploadSlot, h("h2", { id: "upload-title", text: "Upload a recording" }), uploadPanel(materials, () => {
+    load();
+    refreshBanner();
+  }));
+
+  const materialFilter = select([{ value: "", label: "all materials" }, { value: "none", label: "none (bare handle)" }, ...materials.map((m) => ({ value: m.id, label: m.name }))], ctx.params.material || "", { id: "filter-material", "aria-label": "Filter by material" });
+  materialFilter.addEventListener("change", () => {
+    ctx.setParams({ material: materialFilter.value });
+    load();
+  });
+
+  const columns = [
+    {
+      key: "name", label: "Name",
+      render: (r) => h("span", {}, h("a", { href: ctx.href("recording", r.id), text: r.name }), isSynthetic(r) ? [" ", syntheticBadge()] : null),
+      value: (r) => r.name + (isSynthetic(r) ? " synthetic" : ""),
+    },
+    { key: "material", label: "Material", value: (r) => materialLabel(r, byId) },
+    { key: "source_format", label: "Format", value: (r) => (r.source_format || "").toUpperCase() },
+    { key: "channels", label: "Channels", numeric: true, value: (r) => (r.channels ? r.channels.length : r.n_channels ?? null) },
+    { key: "sample_rate_hz", label: "Sample rate", unit: "Hz", numeric: true, render: (r) => num(r.sample_rate_hz, 6) },
+    { key: "duration_s", label: "Duration", unit: "s", numeric: true, render: (r) => num(r.duration_s, 4) },
+    { key: "speed_kmh", label: "Speed", unit: "km/h", numeric: true, render: (r) => num(r.speed_kmh, 3) },
+    { key: "surface", label: "Surface" },
+    { key: "created_at", label: "Uploaded", render: (r) => dateTime(r.created_at) },
+  ];
+
+  async function load() {
+    try {
+      const query = {};
+      if (materialFilter.value === "none") query.bare = true;
+      else if (materialFilter.value) query.material_id = materialFilter.value;
+      let recs = await api.listAll("/api/recordings", query);
+      if (materialFilter.value === "none") recs = recs.filter((r) => !r.material_id);
+      else if (materialFilter.value) recs = recs.filter((r) => String(r.material_id) === String(materialFilter.value));
+      const headRow = h("div", { class: "panel-head" }, h("h2", { id: "list-title", text: "Stored recordings" }), h("span", { class: "spacer" }), h("label", { for: "filter-material", class: "muted", text: "Material " }), materialFilter);
+      if (!recs.length && !materialFilter.value) {
+        replace(listSlot, headRow, empty("No recordings yet", "Upload a ride on the left, or create the synthetic example set from the banner above."));
+        return;
+      }
+      const table = dataTable(columns, recs, {
+        filename: "havlab-recordings", search: "Search name, material, surface…", query: ctx.params.q || "",
+        sortKey: ctx.params.sort || "created_at", sortDir: ctx.params.dir || "desc",
+        onSort: (key, dir) => ctx.setParams({ sort: key, dir }),
+        onSearch: debounce((q) => ctx.setParams({ q }), 300),
+        rowClass: (r) => (isSynthetic(r) ? "row-synthetic" : ""),
+        emptyText: "No recordings with this material.",
+      });
+      replace(listSlot, headRow, table);
+    } catch (err) {
+      replace(listSlot, h("h2", { id: "list-title", text: "Stored recordings" }), errorBox(err, "The recordings could not be loaded"));
+    }
+  }
+  await load();
+}
+
+registerView({ name: "recordings", title: "Recordings", order: 10, render });
