@@ -122,9 +122,10 @@ def csv_text(samples: np.ndarray, sample_rate_hz: float, names: tuple[str, ...] 
     samples = np.atleast_2d(np.asarray(samples, dtype=float))
     n = samples.shape[-1]
     t = np.arange(n) / sample_rate_hz
-    header = ",".join(["time_s", *(f"{nm}_m_per_s2" for nm in names[: samples.shape[0]])])
+    header = ",".join(["time [s]", *(f"{nm} [m/s^2]" for nm in names[: samples.shape[0]])])
     buf = io.StringIO()
-    np.savetxt(buf, np.column_stack([t, samples.T]), delimiter=",", fmt="%.9g", header=header, comments="")
+    fmt = ["%.17g"] + ["%.9g"] * samples.shape[0]  # %.9g round-trips float32 exactly
+    np.savetxt(buf, np.column_stack([t, samples.T]), delimiter=",", fmt=fmt, header=header, comments="")
     return buf.getvalue()
 
 

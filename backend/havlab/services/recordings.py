@@ -1,12 +1,39 @@
-"""Recordings: upload (parse + store in one transaction), list, update, delete, file, samples windows."""
+"""Recordings: upload (parse + store in one transaction), list, update, delete, original file, samples windows.
+
+An upload is parsed before the database is touched (no lock held while parsing), then the row, its channels,
+its float32 samples with their pyramid and the compressed original file are written in ONE transaction: any
+error rolls everything back, so a recording is either complete or absent.
+"""
 
 from __future__ import annotations
 
+import hashlib
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path, PurePosixPath, PureWindowsPath
+from typing import Any
+
+import numpy as np
+from sqlalchemy import func, select
 from sqlalchemy.orm import Session
 
-from havlab.services.errors import NotFoundError
-from havlab.store import repository
-from havlab.store.tables import RecordingRow
+from havlab.io import RecordingError, read_recording
+from havlab.io.units import STANDARD_GRAVITY_M_PER_S2
+from havlab.services.errors import InvalidInputError, NotFoundError
+from havlab.store import files, repository, samples
+from havlab.store.tables import ChannelRow, Material, RecordingRow
+
+SORTABLE = {
+    "id": RecordingRow.id,
+    "name": RecordingRow.name,
+    "created_at": RecordingRow.created_at,
+    "duration_s": RecordingRow.duration_s,
+    "sample_rate_hz": RecordingRow.sample_rate_hz,
+    "speed_kmh": RecordingRow.speed_kmh,
+}
+METADATA_FIELDS = ("name", "material_id", "vehicle_or_tool", "speed_kmh", "surface", "operator", "notes")
+MAX_NAME = 300
 
 
 def get_recording(session: Session, recording_id: int) -> RecordingRow:
@@ -15,3 +42,200 @@ def get_recording(session: Session, recording_id: int) -> RecordingRow:
     if row is None:
         raise NotFoundError(f"recording {recording_id} does not exist", loc=["path", "recording_id"])
     return row
+
+
+def safe_filename(filename: str | None) -> str:
+    """The base name of an uploaded file name (no directories, no `..`, control characters removed)."""
+    raw = filename or ""
+    base = PureWindowsPath(PurePosixPath(raw).name).name
+    base = "".join(ch for ch in base if ch.isprintable()).strip().strip(".")
+    return (base or "upload")[:MAX_NAME]
+
+
+def _check_material(session: Session, material_id: int | None) -> None:
+    if material_id is not None and session.get(Material, material_id) is None:
+        raise InvalidInputError(f"material {material_id} does not exist", field="material_id")
+
+
+def sha256_file(path: Path) -> str:
+    with open(path, "rb") as fh:
+        return hashlib.file_digest(fh, "sha256").hexdigest()
+
+
+def create_recording(
+    session: Session,
+    path: Path,
+    *,
+    original_filename: str,
+    meta: dict[str, Any],
+    sha256: str | None = None,
+) -> RecordingRow:
+    """Parse the file at `path` and store it as a recording with metadata `meta` (RecordingUploadForm fields).
+
+    The format comes from the content (havlab.io.detect_format). RecordingError (422 naming file, line,
+    channel) for malformed files, InvalidInputError for bad metadata; nothing is stored on any error. Commits.
+    """
+    filename = safe_filename(original_filename)
+    sens_g = meta.get("sensitivity_mv_per_g")
+    sens_ms2 = meta.get("sensitivity_mv_per_m_per_s2")
+    rec = read_recording(
+        path,
+        sample_rate_hz=meta.get("sample_rate_hz"),
+        sensitivity_mv_per_g=sens_g,
+        sensitivity_mv_per_m_per_s2=sens_ms2,
+        name=filename,
+    )
+    if not rec.channels or rec.n_samples < 1:
+        raise RecordingError("the file holds no samples", file=filename)
+    if not (math.isfinite(rec.sample_rate_hz) and rec.sample_rate_hz > 0):
+        raise RecordingError(f"the sample rate {rec.sample_rate_hz} Hz is not a positive number", file=filename)
+    digest = sha256 or sha256_file(path)
+    sensitivity = sens_ms2 if sens_ms2 is not None else (
+        sens_g / STANDARD_GRAVITY_M_PER_S2 if sens_g is not None else None
+    )
+    name = (meta.get("name") or Path(filename).stem or filename)[:MAX_NAME]
+    try:
+        _check_material(session, meta.get("material_id"))
+        row = RecordingRow(
+            name=name,
+            original_filename=filename,
+            source_format=rec.source_format,
+            sha256=digest,
+            file_size_bytes=path.stat().st_size,
+            sample_rate_hz=float(rec.sample_rate_hz),
+            n_samples=rec.n_samples,
+            duration_s=rec.duration_s,
+            start_time=rec.start_time,
+            material_id=meta.get("material_id"),
+            vehicle_or_tool=meta.get("vehicle_or_tool") or "",
+            speed_kmh=meta.get("speed_kmh"),
+            surface=meta.get("surface") or "",
+            operator=meta.get("operator") or "",
+            notes=meta.get("notes") or "",
+            file_metadata={str(k): str(v) for k, v in rec.metadata.items()},
+        )
+        session.add(row)
+        session.flush()
+        for i, ch in enumerate(rec.channels):
+            x = np.asarray(ch.samples)
+            finite = x[np.isfinite(x)]
+            session.add(ChannelRow(
+                recording_id=row.id, index=i, name=ch.name[:MAX_NAME], unit=ch.unit, axis=ch.axis or meta.get("axis"),
+                sensitivity_mv_per_m_per_s2=sensitivity if ch.unit == "m/s^2" else None,
+                min_value=float(finite.min()) if finite.size else None,
+                max_value=float(finite.max()) if finite.size else None,
+                properties={str(k): str(v) for k, v in ch.properties.items()},
+            ))
+        session.flush()
+        for i, ch in enumerate(rec.channels):
+            samples.write_channel(session, row.id, i, ch.samples)
+        files.write_file(session, row.id, path)
+        session.commit()
+    except BaseException:
+        session.rollback()
+        raise
+    session.refresh(row)
+    return row
+
+
+def list_recordings(
+    session: Session,
+    *,
+    material_id: int | None = None,
+    bare: bool | None = None,
+    q: str | None = None,
+    source_format: str | None = None,
+    sort: str = "-created_at",
+    limit: int = 100,
+    offset: int = 0,
+) -> tuple[list[RecordingRow], int]:
+    """Recordings filtered by material (or bare handle), name substring `q`, format; sorted; and the total."""
+    stmt = select(RecordingRow)
+    if material_id is not None:
+        stmt = stmt.where(RecordingRow.material_id == material_id)
+    if bare is True:
+        stmt = stmt.where(RecordingRow.material_id.is_(None))
+    elif bare is False:
+        stmt = stmt.where(RecordingRow.material_id.is_not(None))
+    if q:
+        stmt = stmt.where(func.lower(RecordingRow.name).contains(q.lower(), autoescape=True))
+    if source_format:
+        stmt = stmt.where(RecordingRow.source_format == source_format)
+    try:
+        return repository.page(session, stmt, sortable=SORTABLE, sort=sort, limit=limit, offset=offset,
+                               tiebreak=RecordingRow.id)
+    except repository.SortError as e:
+        raise InvalidInputError(str(e), loc=["query", "sort"]) from None
+
+
+def update_recording(session: Session, row: RecordingRow, changes: dict[str, Any]) -> RecordingRow:
+    """Apply metadata fields of a PATCH (samples never change); commits."""
+    if "name" in changes and changes["name"] is None:
+        raise InvalidInputError("name cannot be null", field="name")
+    if "material_id" in changes:
+        _check_material(session, changes["material_id"])
+    for key in ("vehicle_or_tool", "surface", "operator", "notes"):
+        if key in changes and changes[key] is None:
+            changes[key] = ""
+    for key, value in changes.items():
+        if key in METADATA_FIELDS:
+            setattr(row, key, value)
+    session.commit()
+    session.refresh(row)
+    return row
+
+
+def delete_recording(session: Session, row: RecordingRow) -> None:
+    """Delete the recording, its channels, samples, file and cached analyses (one transaction); commits."""
+    session.delete(row)
+    session.commit()
+
+
+def file_chunks(session: Session, row: RecordingRow) -> Iterator[bytes]:
+    """The original upload, chunk by chunk (the caller keeps `session` open while iterating)."""
+    return files.iter_file(session, row.id)
+
+
+def find_channel(row: RecordingRow, channel: str | None) -> ChannelRow:
+    """The channel given by index ("0") or name; the first channel when None; InvalidInputError otherwise."""
+    if channel is None or channel == "":
+        return row.channels[0]
+    if channel.lstrip("-").isdigit():
+        i = int(channel)
+        for ch in row.channels:
+            if ch.index == i:
+                return ch
+    for ch in row.channels:
+        if ch.name == channel:
+            return ch
+    names = [f"{c.index}: {c.name}" for c in row.channels]
+    raise InvalidInputError(f"recording {row.id} has no channel {channel!r}; channels are {names}",
+                            loc=["query", "channel"])
+
+
+@dataclass(frozen=True)
+class Window:
+    channel: ChannelRow
+    start_s: float
+    end_s: float
+    result: samples.SampleWindow
+
+
+def samples_window(
+    session: Session,
+    row: RecordingRow,
+    *,
+    channel: str | None,
+    start_s: float | None,
+    end_s: float | None,
+    max_points: int,
+) -> Window:
+    """Points of one channel between start_s and end_s [s] (default: the whole recording), decimated."""
+    ch = find_channel(row, channel)
+    t0 = 0.0 if start_s is None else start_s
+    t1 = (row.n_samples - 1) / row.sample_rate_hz if end_s is None else end_s
+    if t1 < t0:
+        raise InvalidInputError(f"end_s ({t1} s) is before start_s ({t0} s)", loc=["query", "end_s"])
+    result = samples.window(session, row.id, ch.index, n_samples=row.n_samples, sample_rate_hz=row.sample_rate_hz,
+                            start_s=t0, end_s=t1, max_points=max_points)
+    return Window(ch, t0, t1, result)

@@ -2,8 +2,159 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter
+import math
+from collections.abc import Iterator
+from typing import Annotated
+from urllib.parse import quote
 
-from havlab.api.schemas.common import error_responses
+from fastapi import APIRouter, Query, Request, Response, status
+from fastapi.concurrency import run_in_threadpool
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse, StreamingResponse
+from pydantic import ValidationError
+
+from havlab.api.deps import DatabaseDep, RecordingDep, SessionDep, SettingsDep
+from havlab.api.schemas.common import MAX_LIMIT, Page, error_responses
+from havlab.api.schemas.recordings import (
+    MAX_POINTS,
+    ChannelPublic,
+    RecordingPublic,
+    RecordingUpdate,
+    RecordingUploadForm,
+    SamplesPublic,
+)
+from havlab.api.upload import receive_upload
+from havlab.services import recordings as svc
 
 router = APIRouter(prefix="/recordings", tags=["recordings"], responses=error_responses(401, 422))
+
+_FORM_SCHEMA = RecordingUploadForm.model_json_schema()
+UPLOAD_BODY = {
+    "requestBody": {
+        "required": True,
+        "content": {
+            "multipart/form-data": {
+                "schema": {
+                    "type": "object",
+                    "required": ["file"],
+                    "properties": {
+                        "file": {"type": "string", "format": "binary",
+                                 "description": "the recording: CSV, LVM or TDMS (detected from the content)"},
+                        **_FORM_SCHEMA["properties"],
+                    },
+                }
+            }
+        },
+    }
+}
+
+
+def _parse_form(fields: dict[str, str]) -> RecordingUploadForm:
+    values = {k: v for k, v in fields.items() if v.strip() != "" or k in ("notes",)}
+    try:
+        return RecordingUploadForm.model_validate(values)
+    except ValidationError as exc:
+        raise RequestValidationError(
+            [{**e, "loc": ("body", *e["loc"])} for e in exc.errors(include_url=False, include_context=False)]
+        ) from None
+
+
+@router.post("", response_model=RecordingPublic, status_code=status.HTTP_201_CREATED,
+             responses=error_responses(413), openapi_extra=UPLOAD_BODY)
+async def upload_recording(request: Request, session: SessionDep, settings: SettingsDep) -> RecordingPublic:
+    """Upload a recording (multipart: `file` + metadata fields); 201 with the stored recording."""
+    upload = await receive_upload(request, tmp_dir=settings.upload_tmp_dir, max_bytes=settings.max_upload_bytes)
+    try:
+        form = _parse_form(upload.fields)
+        row = await run_in_threadpool(
+            svc.create_recording, session, upload.path, original_filename=upload.filename,
+            meta=form.model_dump(), sha256=upload.sha256,
+        )
+        return RecordingPublic.model_validate(row)
+    finally:
+        upload.cleanup()
+
+
+@router.get("", response_model=Page[RecordingPublic])
+def list_recordings(
+    session: SessionDep,
+    material_id: Annotated[int | None, Query(ge=1, description="only recordings with this material")] = None,
+    bare: Annotated[bool | None, Query(description="true: only bare-handle recordings; false: only with one")] = None,
+    q: Annotated[str | None, Query(max_length=300, description="part of the name (case-insensitive)")] = None,
+    source_format: Annotated[str | None, Query(pattern="^(csv|lvm|tdms)$")] = None,
+    sort: Annotated[str, Query(description="id, name, created_at, duration_s, sample_rate_hz, speed_kmh; '-' = "
+                                           "descending")] = "-created_at",
+    limit: Annotated[int, Query(ge=1, le=MAX_LIMIT)] = 100,
+    offset: Annotated[int, Query(ge=0)] = 0,
+) -> Page[RecordingPublic]:
+    rows, total = svc.list_recordings(session, material_id=material_id, bare=bare, q=q, source_format=source_format,
+                                      sort=sort, limit=limit, offset=offset)
+    items = [RecordingPublic.model_validate(r) for r in rows]
+    return Page[RecordingPublic](items=items, total=total, limit=limit, offset=offset)
+
+
+@router.get("/{recording_id}", response_model=RecordingPublic, responses=error_responses(404))
+def get_recording(recording: RecordingDep) -> RecordingPublic:
+    return RecordingPublic.model_validate(recording)
+
+
+@router.patch("/{recording_id}", response_model=RecordingPublic, responses=error_responses(404))
+def update_recording(session: SessionDep, recording: RecordingDep, body: RecordingUpdate) -> RecordingPublic:
+    return RecordingPublic.model_validate(svc.update_recording(session, recording, body.model_dump(exclude_unset=True)))
+
+
+@router.delete("/{recording_id}", status_code=status.HTTP_204_NO_CONTENT, responses=error_responses(404))
+def delete_recording(session: SessionDep, recording: RecordingDep) -> Response:
+    svc.delete_recording(session, recording)
+    return Response(status_code=status.HTTP_204_NO_CONTENT)
+
+
+@router.get("/{recording_id}/file", response_class=StreamingResponse, responses={
+    **error_responses(404), 200: {"content": {"application/octet-stream": {}}, "description": "the original upload"}})
+def download_file(recording: RecordingDep, database: DatabaseDep) -> StreamingResponse:
+    """The original upload, byte for byte (sha256 = the recording's `sha256`)."""
+    rid, filename, size = recording.id, recording.original_filename, recording.file_size_bytes
+
+    def stream() -> Iterator[bytes]:
+        with database.session() as s:  # own session: the request's one is closed before the body is sent
+            yield from svc.files.iter_file(s, rid)
+
+    ascii_name = filename.encode("ascii", "replace").decode().replace('"', "_").replace("?", "_")
+    disposition = f"attachment; filename=\"{ascii_name}\"; filename*=UTF-8''{quote(filename)}"
+    return StreamingResponse(stream(), media_type="application/octet-stream",
+                             headers={"Content-Disposition": disposition, "Content-Length": str(size)})
+
+
+@router.get("/{recording_id}/samples", response_model=SamplesPublic, responses=error_responses(404))
+def get_samples(
+    session: SessionDep,
+    recording: RecordingDep,
+    channel: Annotated[str | None, Query(max_length=300, description="channel index or name; default the first")]
+    = None,
+    start_s: Annotated[float | None, Query(ge=0, allow_inf_nan=False, description="window start [s]")] = None,
+    end_s: Annotated[float | None, Query(ge=0, allow_inf_nan=False, description="window end [s]")] = None,
+    max_points: Annotated[int, Query(ge=4, le=MAX_POINTS, description="most points returned")] = 4000,
+) -> JSONResponse:
+    """Samples of one channel between start_s and end_s: every sample when they are at most max_points, else
+    MinMaxLTTB (windows up to about 1 M samples) or per-bucket min and max from the stored pyramid."""
+    w = svc.samples_window(session, recording, channel=channel, start_s=start_s, end_s=end_s, max_points=max_points)
+    r, fs = w.result, recording.sample_rate_hz
+    values = r.values.astype(float)
+    body = {
+        "recording_id": recording.id,
+        "channel": ChannelPublic.model_validate(w.channel).model_dump(),
+        "mode": r.mode,
+        "sample_rate_hz": fs,
+        "start_s": w.start_s,
+        "end_s": w.end_s,
+        "covered_start_s": r.first_index / fs,
+        "covered_end_s": max(r.stop_index - 1, r.first_index) / fs,
+        "n_samples_covered": r.stop_index - r.first_index,
+        "bucket_s": r.bucket_s,
+        "n_points": int(values.size),
+        "time_unit": "s",
+        "unit": w.channel.unit,
+        "times_s": r.times_s.tolist(),
+        "values": [v if math.isfinite(v) else None for v in values.tolist()],
+    }
+    return JSONResponse(body)

@@ -1,0 +1,274 @@
+"""Binary sample storage: float32 chunks in `sample_chunks`, plus a min/max pyramid for fast zoomed-out windows.
+
+Level 0 holds the samples, CHUNK_VALUES float32 per row. Level L >= 1 holds, for consecutive blocks of
+`block_size(L) = PYRAMID_BASE * PYRAMID_FACTOR**(L-1)` samples, the interleaved (min, max) of the block, again
+CHUNK_VALUES float32 per row. A window of a 30-million-sample channel drawn with 4000 points reads one level
+whose blocks are at most as long as one bucket, i.e. at most PYRAMID_FACTOR * 2000 blocks: a few tens of kB.
+Rows live in the database (not files) so they commit and roll back with the recording on SQLite and PostgreSQL
+alike and every API process sees them. Written by hand: no library keeps a min/max pyramid inside SQL rows.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import numpy as np
+from sqlalchemy import delete, insert, select
+from sqlalchemy.orm import Session
+
+from havlab.io.recording import Channel, Recording
+from havlab.store.tables import RecordingRow, SampleChunk
+
+CHUNK_VALUES = 65536  # float32 values per row: 256 KiB
+PYRAMID_BASE = 64  # samples per block at level 1
+PYRAMID_FACTOR = 8  # level L+1 blocks = PYRAMID_FACTOR level-L blocks
+PYRAMID_TOP_BLOCKS = 512  # no further level once a level has at most this many blocks
+LTTB_MAX_SAMPLES = 1 << 20  # windows up to this many samples are decimated from raw samples with MinMaxLTTB
+INSERT_BATCH = 32  # rows per INSERT statement (bounds the memory of one statement to ~8 MiB)
+DTYPE = np.dtype("<f4")
+
+
+def block_size(level: int) -> int:
+    """Samples per pyramid block of `level` (>= 1)."""
+    return PYRAMID_BASE * PYRAMID_FACTOR ** (level - 1)
+
+
+def n_chunks(n_values: int) -> int:
+    """Rows needed for `n_values` float32 values."""
+    return -(-n_values // CHUNK_VALUES)
+
+
+def _reduce(mins: np.ndarray, maxs: np.ndarray, group: int) -> tuple[np.ndarray, np.ndarray]:
+    """Min of mins and max of maxs over consecutive groups of `group` (last group may be partial)."""
+    n = mins.size
+    full = n // group * group
+    lo = np.fmin.reduce(mins[:full].reshape(-1, group), axis=1)
+    hi = np.fmax.reduce(maxs[:full].reshape(-1, group), axis=1)
+    if full < n:
+        lo = np.append(lo, np.fmin.reduce(mins[full:]))
+        hi = np.append(hi, np.fmax.reduce(maxs[full:]))
+    return lo.astype(DTYPE, copy=False), hi.astype(DTYPE, copy=False)
+
+
+def pyramid(samples: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    """[(mins, maxs) of level 1, level 2, ...] of float32 `samples` (NaN ignored, as np.fmin/np.fmax do)."""
+    x = np.asarray(samples, dtype=DTYPE)
+    levels: list[tuple[np.ndarray, np.ndarray]] = []
+    if x.size <= PYRAMID_BASE:
+        return levels
+    mins, maxs = _reduce(x, x, PYRAMID_BASE)
+    levels.append((mins, maxs))
+    while mins.size > PYRAMID_TOP_BLOCKS:
+        mins, maxs = _reduce(mins, maxs, PYRAMID_FACTOR)
+        levels.append((mins, maxs))
+    return levels
+
+
+def _rows(recording_id: int, channel_index: int, level: int, values: np.ndarray) -> Iterator[dict[str, object]]:
+    for i in range(n_chunks(values.size)):
+        part = values[i * CHUNK_VALUES : (i + 1) * CHUNK_VALUES]
+        yield {
+            "recording_id": recording_id, "channel_index": channel_index, "level": level,
+            "chunk_index": i, "n_values": int(part.size), "data": part.tobytes(),
+        }
+
+
+def write_channel(session: Session, recording_id: int, channel_index: int, samples: np.ndarray) -> int:
+    """Store `samples` (cast to float32) and their pyramid; returns the number of levels (>= 1). No commit."""
+    x = np.ascontiguousarray(samples, dtype=DTYPE)
+    levels = [x] + [np.column_stack(mm).ravel() for mm in pyramid(x)]
+    for level, values in enumerate(levels):
+        batch: list[dict[str, object]] = []
+        for row in _rows(recording_id, channel_index, level, values):
+            batch.append(row)
+            if len(batch) >= INSERT_BATCH:
+                session.execute(insert(SampleChunk), batch)
+                batch = []
+        if batch:
+            session.execute(insert(SampleChunk), batch)
+    return len(levels)
+
+
+def expected_rows(n_samples: int) -> dict[int, int]:
+    """{level: number of rows} that write_channel stores for a channel of `n_samples` samples."""
+    out = {0: n_chunks(n_samples)}
+    if n_samples > PYRAMID_BASE:
+        blocks, level = -(-n_samples // PYRAMID_BASE), 1
+        out[level] = n_chunks(2 * blocks)
+        while blocks > PYRAMID_TOP_BLOCKS:
+            blocks, level = -(-blocks // PYRAMID_FACTOR), level + 1
+            out[level] = n_chunks(2 * blocks)
+    return out
+
+
+def _read_values(
+    session: Session, recording_id: int, channel_index: int, level: int, start: int, stop: int, dtype: np.dtype
+) -> np.ndarray:
+    """Values [start, stop) of one level (caller clamps the range)."""
+    out = np.empty(max(stop - start, 0), dtype=dtype)
+    if out.size == 0:
+        return out
+    c0, c1 = start // CHUNK_VALUES, (stop - 1) // CHUNK_VALUES
+    stmt = (
+        select(SampleChunk.chunk_index, SampleChunk.data)
+        .where(
+            SampleChunk.recording_id == recording_id,
+            SampleChunk.channel_index == channel_index,
+            SampleChunk.level == level,
+            SampleChunk.chunk_index.between(c0, c1),
+        )
+        .order_by(SampleChunk.chunk_index)
+    )
+    filled = 0
+    for idx, data in session.execute(stmt):
+        chunk = np.frombuffer(data, dtype=DTYPE)
+        base = idx * CHUNK_VALUES
+        lo, hi = max(start, base) - base, min(stop, base + chunk.size) - base
+        out[max(base + lo - start, 0) : base + hi - start] = chunk[lo:hi]
+        filled += hi - lo
+    if filled != out.size:
+        raise LookupError(
+            f"recording {recording_id} channel {channel_index} level {level}: {filled} of {out.size} values stored"
+        )
+    return out
+
+
+def _n_samples(session: Session, recording_id: int) -> int:
+    n = session.scalar(select(RecordingRow.n_samples).where(RecordingRow.id == recording_id))
+    if n is None:
+        raise LookupError(f"recording {recording_id} does not exist")
+    return int(n)
+
+
+def load_channel(
+    session: Session,
+    recording_id: int,
+    channel_index: int,
+    start: int | None = None,
+    stop: int | None = None,
+    *,
+    dtype: np.dtype | type = np.float64,
+) -> np.ndarray:
+    """Samples [start, stop) of a stored channel (Python slice semantics, clamped), in the channel's unit.
+
+    Stored as float32: the values are exactly the float32 of what was uploaded; `dtype` float32 avoids a copy
+    in float64 (half the memory). LookupError when the recording or channel does not exist.
+    """
+    n = _n_samples(session, recording_id)
+    a, b, _ = slice(start, stop).indices(n)
+    if b <= a:
+        return np.empty(0, dtype=dtype)
+    return _read_values(session, recording_id, channel_index, 0, a, b, np.dtype(dtype))
+
+
+def load_recording(session: Session, recording_id: int, *, dtype: np.dtype | type = np.float64) -> Recording:
+    """The stored recording as a havlab.io Recording (all channels, whole length)."""
+    row = session.get(RecordingRow, recording_id)
+    if row is None:
+        raise LookupError(f"recording {recording_id} does not exist")
+    channels = tuple(
+        Channel(
+            name=ch.name,
+            unit=ch.unit,
+            samples=_read_values(session, recording_id, ch.index, 0, 0, row.n_samples, np.dtype(dtype)),
+            axis=ch.axis,
+            properties=dict(ch.properties or {}),
+        )
+        for ch in row.channels
+    )
+    return Recording(
+        channels=channels,
+        sample_rate_hz=row.sample_rate_hz,
+        source_format=row.source_format,
+        start_time=row.start_time,
+        metadata=dict(row.file_metadata or {}),
+    )
+
+
+def delete_samples(session: Session, recording_id: int) -> None:
+    """Remove every sample row of a recording (normally done by ON DELETE CASCADE). No commit."""
+    session.execute(delete(SampleChunk).where(SampleChunk.recording_id == recording_id))
+
+
+@dataclass(frozen=True)
+class SampleWindow:
+    """Points of a channel between two times, ready to plot.
+
+    times_s : sample times [s] from the recording start; values : [channel unit]
+    mode : "raw" (every sample), "lttb" (MinMaxLTTB of the raw samples, true sample times) or "minmax"
+        (min and max of consecutive buckets, both drawn at the bucket centre; bucket boundaries follow the
+        pyramid blocks, so the window may extend up to one bucket beyond the requested times)
+    first_index, stop_index : sample range covered; bucket_s : bucket length [s] (0 unless minmax)
+    """
+
+    times_s: np.ndarray
+    values: np.ndarray
+    mode: str
+    first_index: int
+    stop_index: int
+    level: int
+    bucket_s: float
+
+
+def window(
+    session: Session,
+    recording_id: int,
+    channel_index: int,
+    *,
+    n_samples: int,
+    sample_rate_hz: float,
+    start_s: float,
+    end_s: float,
+    max_points: int,
+) -> SampleWindow:
+    """The samples with start_s <= t <= end_s, decimated to at most `max_points` (>= 4) points."""
+    fs = float(sample_rate_hz)
+    a = min(max(math.ceil(start_s * fs - 1e-9), 0), n_samples)
+    b = min(max(math.floor(end_s * fs + 1e-9) + 1, a), n_samples)
+    n = b - a
+    if n <= max_points:
+        x = _read_values(session, recording_id, channel_index, 0, a, b, DTYPE)
+        return SampleWindow(np.arange(a, b) / fs, x, "raw", a, b, 0, 0.0)
+    levels = [lv for lv in expected_rows(n_samples) if lv >= 1 and block_size(lv) <= n / (max_points // 2)]
+    if n <= LTTB_MAX_SAMPLES or not levels:
+        from tsdownsample import MinMaxLTTBDownsampler
+
+        x = _read_values(session, recording_id, channel_index, 0, a, b, DTYPE)
+        idx = MinMaxLTTBDownsampler().downsample(x, n_out=max_points).astype(np.int64)
+        return SampleWindow((a + idx) / fs, x[idx], "lttb", a, b, 0, 0.0)
+    return _minmax_window(session, recording_id, channel_index, n_samples, fs, a, b, max_points, max(levels))
+
+
+def _minmax_window(
+    session: Session,
+    recording_id: int,
+    channel_index: int,
+    n_samples: int,
+    fs: float,
+    a: int,
+    b: int,
+    max_points: int,
+    level: int,
+) -> SampleWindow:
+    """Min/max buckets from pyramid `level` (blocks no longer than a bucket) covering samples [a, b)."""
+    n_buckets = max_points // 2
+    bs = block_size(level)
+    n_blocks_level = -(-n_samples // bs)
+    b0, b1 = a // bs, min(-(-b // bs), n_blocks_level)
+    vals = _read_values(session, recording_id, channel_index, level, 2 * b0, 2 * b1, DTYPE)
+    mins, maxs = vals[0::2], vals[1::2]
+    k = -(-(b1 - b0) // n_buckets)  # blocks per bucket
+    pad = (-mins.size) % k
+    if pad:
+        mins = np.concatenate([mins, np.full(pad, np.nan, DTYPE)])
+        maxs = np.concatenate([maxs, np.full(pad, np.nan, DTYPE)])
+    lo = np.fmin.reduce(mins.reshape(-1, k), axis=1)
+    hi = np.fmax.reduce(maxs.reshape(-1, k), axis=1)
+    starts = (b0 + np.arange(lo.size) * k) * bs
+    stops = np.minimum(starts + k * bs, n_samples)
+    centre = (starts + stops - 1) / 2 / fs
+    times = np.repeat(centre, 2)
+    values = np.column_stack([lo, hi]).ravel()
+    return SampleWindow(times, values, "minmax", int(starts[0]), int(stops[-1]), level, k * bs / fs)
