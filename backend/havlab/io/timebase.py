@@ -1,8 +1,8 @@
 """Sample rate from a time column or a printed sampling interval, and the rules for snapping it.
 
 Rules (documented in docs and the readers' notes):
-- Time must strictly increase. A step that differs from the mean step by more than the jitter tolerance,
-  1 % of the mean step plus one unit of the time's printed resolution (rounding of the printed timestamps
+- Time must strictly increase. A step that differs from the median step by more than the jitter tolerance,
+  1 % of the median step plus one unit of the time's printed resolution (rounding of the printed timestamps
   moves a difference by up to one unit), makes the time column non-uniform: an error naming the line.
   A DAQ clock is uniform to far better than 1 %, so larger steps mean dropped samples or an irregular
   (phone / Bluetooth IMU) stream; the user then passes `sample_rate_hz` (time column ignored) or
@@ -38,7 +38,7 @@ def printed_resolution(text: str) -> float | None:
 
 
 def snap_rate(rate_hz: float, rel_uncertainty: float) -> tuple[float, bool]:
-    """The exact clock rate (51200/n, else whole Hz) within `rate_hz * rel_uncertainty`, else `rate_hz` itself.
+    """The clock rate (51200/n or whole Hz) nearest to `rate_hz` within `rate_hz * rel_uncertainty`, else `rate_hz`.
 
     Returns (rate, snapped). `rel_uncertainty` is floored at 1e-12 (double rounding of 1/dt).
     """
@@ -49,11 +49,9 @@ def snap_rate(rate_hz: float, rel_uncertainty: float) -> tuple[float, bool]:
         if 1 <= k <= 1024:
             candidates.append(NI_BASE_RATE_HZ / k)
     candidates.append(float(round(rate_hz)))
-    best = min((c for c in candidates if c > 0), key=lambda c: abs(c - rate_hz), default=None)
-    for c in candidates:  # 51200/n first when within tolerance
-        if c > 0 and abs(c - rate_hz) <= tol:
-            return c, c != rate_hz
-    if best is not None and abs(best - rate_hz) <= tol:
+    within = [c for c in candidates if c > 0 and abs(c - rate_hz) <= tol]
+    if within:  # the nearest; on a tie 51200/n (listed first) wins
+        best = min(within, key=lambda c: abs(c - rate_hz))
         return best, best != rate_hz
     return rate_hz, False
 
@@ -92,13 +90,15 @@ def rate_from_time(t_s: np.ndarray, *, resolution_s: float, file: str | None, fi
     span = float(t_s[-1] - t_s[0])
     mean_dt = span / (n - 1)
     if check_uniform:
-        tol = JITTER_TOLERANCE * mean_dt + resolution_s
-        dev = np.abs(dt - mean_dt)
+        typical = float(np.median(dt))  # the line named is the one whose step is off, not its neighbours
+        tol = JITTER_TOLERANCE * typical + resolution_s
+        dev = np.abs(dt - typical)
         off = np.flatnonzero(dev > tol)
         if off.size:
             i = int(off[0])
             raise RecordingError(
-                f"time is not uniformly sampled: step {dt[i] * 1e3:.6g} ms against a mean of {mean_dt * 1e3:.6g} ms "
+                f"time is not uniformly sampled: step {dt[i] * 1e3:.6g} ms against a median step of "
+                f"{typical * 1e3:.6g} ms "
                 f"(tolerance +-{tol * 1e3:.3g} ms; steps range {dt.min() * 1e3:.6g}-{dt.max() * 1e3:.6g} ms). "
                 "Pass sample_rate_hz to ignore the time column, or resample=True to interpolate onto a uniform grid",
                 file=file, line=None if first_line is None else first_line + i + 1, channel=column)
