@@ -113,6 +113,7 @@ def create_recording(
             operator=meta.get("operator") or "",
             notes=meta.get("notes") or "",
             file_metadata={str(k): str(v) for k, v in rec.metadata.items()},
+            is_synthetic=bool(meta.get("is_synthetic", False)),
         )
         session.add(row)
         session.flush()

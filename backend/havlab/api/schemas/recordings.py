@@ -93,6 +93,7 @@ class RecordingPublic(OrmModel):
     operator: str
     notes: str
     file_metadata: dict[str, Any]
+    is_synthetic: bool = Field(default=False, description="generated from the models (example set), not measured")
     channels: list[ChannelPublic]
     created_at: datetime
     updated_at: datetime
