@@ -1,9 +1,185 @@
-"""havlab sub-commands: recordings."""
+"""havlab sub-commands on recording files: `analyze` (ISO 5349-1 figures of one file) and `compare` (reduction
+against a baseline file, the paper's Table 3). Both read files with `havlab.io.read_recording` and compute with
+`havlab.signals.analyse_recording` / `compare_analyses`, the same functions the analysis service uses."""
 
 from __future__ import annotations
 
 import argparse
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+from havlab.cli._output import print_json, print_table
+from havlab.io import ACCELERATION_UNIT, STANDARD_GRAVITY_M_PER_S2, Recording, RecordingError, read_recording
+from havlab.signals import (
+    RecordingAnalysis,
+    WeightingError,
+    analyse_recording,
+    analysis_to_dict,
+    compare_analyses,
+    comparison_to_dict,
+)
+
+DEFAULT_EXPOSURE_HOURS = 8.0
+UNITLESS_FACTORS = {"m/s^2": 1.0, "g": STANDARD_GRAVITY_M_PER_S2}  # --unitless-as: factor to m/s^2
+
+
+def _add_read_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--sensitivity-mv-per-g", type=float, metavar="N", help="sensor sensitivity for voltage channels")
+    p.add_argument("--sample-rate-hz", type=float, metavar="R", help="sample rate (CSV without a time column)")
+    p.add_argument("--resample", action="store_true", help="interpolate an irregular CSV time column onto a grid")
+    p.add_argument("--remove-dc", action="store_true", help="subtract each acceleration channel's mean")
+    p.add_argument(
+        "--unitless-as",
+        choices=sorted(UNITLESS_FACTORS),
+        help="unit of channels whose file states none (e.g. a header 'x y z')",
+    )
+    p.add_argument("--json", action="store_true", help="print JSON instead of tables")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    """Add this module's sub-commands to the `havlab` parser."""
+    """Add `analyze` and `compare` to the `havlab` parser."""
+    p = sub.add_parser("analyze", help="RMS, Wh-weighted RMS, third-octave bands, a_hv and A(8) of a recording")
+    p.add_argument("file", type=Path, help="CSV, LVM or TDMS recording")
+    p.add_argument(
+        "--exposure-hours",
+        type=float,
+        default=DEFAULT_EXPOSURE_HOURS,
+        metavar="H",
+        help=f"daily exposure time for A(8) and HSE points (default {DEFAULT_EXPOSURE_HOURS:g} h)",
+    )
+    _add_read_options(p)
+    p.set_defaults(func=_analyze)
+
+    c = sub.add_parser("compare", help="RMS reduction of isolator recordings against a baseline (paper Table 3)")
+    c.add_argument("baseline", type=Path, help="recording without isolator (bare handle)")
+    c.add_argument("files", type=Path, nargs="+", help="recordings with isolators")
+    _add_read_options(c)
+    c.set_defaults(func=_compare)
+
+
+def _read(path: Path, args: argparse.Namespace) -> Recording:
+    rec = read_recording(
+        path,
+        sample_rate_hz=args.sample_rate_hz,
+        sensitivity_mv_per_g=args.sensitivity_mv_per_g,
+        remove_dc=args.remove_dc,
+        resample=args.resample,
+    )
+    if not args.unitless_as:
+        return rec
+    factor = UNITLESS_FACTORS[args.unitless_as]
+    channels = tuple(
+        replace(c, unit=ACCELERATION_UNIT, samples=c.samples * factor) if not c.unit.strip() else c
+        for c in rec.channels
+    )
+    if args.remove_dc:
+        channels = tuple(
+            replace(c, samples=c.samples - c.samples.mean()) if not o.unit.strip() else c
+            for c, o in zip(channels, rec.channels, strict=True)
+        )
+    return replace(rec, channels=channels)
+
+
+def _fail(command: str, err: Exception) -> int:
+    print(f"havlab {command}: {err}", file=sys.stderr)
+    return 2
+
+
+def _analyse_file(path: Path, args: argparse.Namespace, exposure_hours: float) -> RecordingAnalysis:
+    if not exposure_hours >= 0:
+        raise ValueError(f"--exposure-hours must be >= 0, got {exposure_hours}")
+    return analyse_recording(_read(path, args), exposure_s=exposure_hours * 3600.0)
+
+
+def _analyze(args: argparse.Namespace) -> int:
+    try:
+        result = _analyse_file(args.file, args, args.exposure_hours)
+    except (RecordingError, WeightingError, ValueError) as err:
+        return _fail("analyze", err)
+    out = {"file": str(args.file), **analysis_to_dict(result, exposure_s=args.exposure_hours * 3600.0)}
+    if args.json:
+        print_json(out)
+        return 0
+    _print_analysis(out)
+    return 0
+
+
+def _fmt(v: float | None, unit: str = "") -> str:
+    return "-" if v is None else f"{v:.4g}{unit}"
+
+
+def _print_analysis(out: dict) -> None:
+    print(f"{out['file']}: {out['sample_rate_hz']:.10g} Hz, {out['duration_s']:.6g} s, {out['n_samples']} samples")
+    rows = [
+        [
+            c["name"],
+            _fmt(c["rms_m_per_s2"]),
+            _fmt(c["peak_m_per_s2"]),
+            _fmt(c["crest_factor"]),
+            _fmt(c["weighted_rms_m_per_s2"]),
+            _fmt(c["weighted_mtvv_m_per_s2"]),
+        ]
+        for c in out["channels"]
+    ]
+    print()
+    print_table(
+        ["channel", "RMS [m/s^2]", "peak [m/s^2]", "crest [-]", "Wh RMS [m/s^2]", "Wh MTVV [m/s^2]"], rows
+    )
+    for s in out["skipped_channels"]:
+        print(f"skipped {s['name']}: {s['reason']}")
+    print()
+    headers = ["band [Hz]"]
+    for c in out["channels"]:
+        headers += [f"{c['name']} [m/s^2]", f"{c['name']} Wh [m/s^2]"]
+    bands = out["channels"][0]["third_octave"]
+    table = []
+    for k, b in enumerate(bands):
+        row = [f"{b['nominal_hz']:g}"]
+        for c in out["channels"]:
+            row += [_fmt(c["third_octave"][k]["rms_m_per_s2"]), _fmt(c["third_octave"][k]["weighted_rms_m_per_s2"])]
+        table.append(row)
+    print("one-third-octave band RMS (IEC 61260-1 base 10)")
+    print_table(headers, table)
+    print()
+    if out["a_hv_m_per_s2"] is not None:
+        print(f"a_hv (axes {', '.join(out['axes_for_a_hv'])}): {out['a_hv_m_per_s2']:.4g} m/s^2")
+        print(f"A(8) for {out['exposure_hours']:g} h: {out['a8_m_per_s2']:.4g} m/s^2")
+        print(f"time to EAV 2.5 m/s^2: {out['minutes_to_eav']:.4g} min")
+        print(f"time to ELV 5 m/s^2: {out['minutes_to_elv']:.4g} min")
+        print(f"HSE exposure points: {out['exposure_points']:.4g}")
+    if out["weighting_note"]:
+        print(f"note: {out['weighting_note']}")
+
+
+def _compare(args: argparse.Namespace) -> int:
+    try:
+        base = _analyse_file(args.baseline, args, DEFAULT_EXPOSURE_HOURS)
+        others = [_analyse_file(f, args, DEFAULT_EXPOSURE_HOURS) for f in args.files]
+        comp = compare_analyses(base, others, [str(f) for f in args.files], baseline_label=str(args.baseline))
+    except (RecordingError, WeightingError, ValueError) as err:
+        return _fail("compare", err)
+    out = comparison_to_dict(comp)
+    if args.json:
+        print_json(out)
+        return 0
+    rows = [[f"{out['baseline']['label']} (baseline)", b["name"], _fmt(b["rms_m_per_s2"]), "-",
+             _fmt(b["weighted_rms_m_per_s2"]), "-", "-", "-"] for b in out["baseline"]["channels"]]  # fmt: skip
+    for r in out["rows"]:
+        rows.append(
+            [
+                r["label"],
+                r["channel"],
+                _fmt(r["rms_m_per_s2"]),
+                _fmt(r["reduction_percent"], " %"),
+                _fmt(r["weighted_rms_m_per_s2"]),
+                _fmt(r["weighted_reduction_percent"], " %"),
+                _fmt(r["tr_m"]),
+                _fmt(r["tr_h"]),
+            ]
+        )
+    print_table(
+        ["recording", "channel", "RMS [m/s^2]", "reduction", "Wh RMS [m/s^2]", "Wh reduction", "TR_M [-]", "TR_H [-]"],
+        rows,
+    )
+    return 0

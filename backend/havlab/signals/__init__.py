@@ -3,10 +3,19 @@
 Pure functions (arrays in, arrays out, time on the last axis, `fs` in Hz) plus small streaming accumulators for
 recordings that do not fit in memory. Modules: weighting (Wh), metrics (RMS, peak, crest, a_hv, MTVV), exposure
 (A(8), EAV/ELV, HSE points), spectra (FFT, PSD, third-octave, spectrogram), transmissibility (reduction %, T(f),
-TR_M/TR_H, H1), analysis (one pass over a recording, shared by the CLI and the service).
+TR_M/TR_H, H1), analysis (one pass over a recording) and comparison (against a baseline), shared by the CLI
+and the service.
 """
 
-from havlab.signals.analysis import ChannelAnalysis, RecordingAnalysis, analyse_chunks, analyse_recording, iter_chunks
+from havlab.signals.analysis import (
+    ChannelAnalysis,
+    RecordingAnalysis,
+    analyse_chunks,
+    analyse_recording,
+    analysis_to_dict,
+    iter_chunks,
+)
+from havlab.signals.comparison import Comparison, ComparisonRow, compare_analyses, comparison_to_dict
 from havlab.signals.exposure import (
     EAV_M_PER_S2,
     ELV_M_PER_S2,
@@ -57,6 +66,8 @@ __all__ = [
     "ELV_M_PER_S2",
     "REFERENCE_DURATION_S",
     "ChannelAnalysis",
+    "Comparison",
+    "ComparisonRow",
     "ExposureAssessment",
     "FrequencyResponse",
     "RecordingAnalysis",
@@ -71,11 +82,14 @@ __all__ = [
     "amplitude_spectrum",
     "analyse_chunks",
     "analyse_recording",
+    "analysis_to_dict",
     "assess_exposure",
     "band_means",
     "band_power",
     "band_transmissibility",
     "combined_daily_exposure",
+    "compare_analyses",
+    "comparison_to_dict",
     "crest_factor",
     "daily_exposure",
     "default_nperseg",

@@ -7,6 +7,7 @@ sizes, whatever the recording length); `analyse_recording` feeds it from an in-m
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Protocol
@@ -240,3 +241,57 @@ def analyse_recording(
         band_max_hz=band_max_hz,
     )
     return RecordingAnalysis(**{**result.__dict__, "skipped_channels": skipped})
+
+
+def _num(v: float | None) -> float | None:
+    return None if v is None or not math.isfinite(v) else float(v)
+
+
+def analysis_to_dict(a: RecordingAnalysis, *, exposure_s: float | None = None) -> dict:
+    """JSON-ready summary of `a` (the `havlab analyze --json` shape; non-finite numbers as None).
+
+    Per channel: rms/peak/crest/MTVV unweighted and Wh-weighted, and the third-octave table; top level: the
+    three-axis a_hv_m_per_s2, a8_m_per_s2, minutes_to_eav, minutes_to_elv, exposure_points (None without three
+    weighted axes). Spectra are left out (they are large); take them from the `RecordingAnalysis`.
+    """
+    e = a.exposure
+    duration = e.duration_s if e is not None else exposure_s
+    return {
+        "sample_rate_hz": a.sample_rate_hz,
+        "n_samples": a.n_samples,
+        "duration_s": a.duration_s,
+        "exposure_hours": None if duration is None else duration / 3600.0,
+        "channels": [
+            {
+                "name": c.name,
+                "axis": c.axis,
+                "unit": ACCELERATION_UNIT,
+                "rms_m_per_s2": _num(c.rms_m_per_s2),
+                "peak_m_per_s2": _num(c.peak_m_per_s2),
+                "crest_factor": _num(c.crest_factor),
+                "mtvv_m_per_s2": _num(c.mtvv_m_per_s2),
+                "weighted_rms_m_per_s2": _num(c.weighted_rms_m_per_s2),
+                "weighted_peak_m_per_s2": _num(c.weighted_peak_m_per_s2),
+                "weighted_crest_factor": _num(c.weighted_crest_factor),
+                "weighted_mtvv_m_per_s2": _num(c.weighted_mtvv_m_per_s2),
+                "third_octave": [
+                    {
+                        "nominal_hz": float(a.bands.nominal_hz[k]),
+                        "centre_hz": float(a.bands.centre_hz[k]),
+                        "rms_m_per_s2": _num(float(c.band_rms_m_per_s2[k])),
+                        "weighted_rms_m_per_s2": _num(float(c.band_weighted_rms_m_per_s2[k])),
+                    }
+                    for k in range(a.bands.nominal_hz.size)
+                ],
+            }
+            for c in a.channels
+        ],
+        "skipped_channels": [{"name": k, "reason": v} for k, v in a.skipped_channels.items()],
+        "weighting_note": a.weighting_note,
+        "axes_for_a_hv": list(a.axes_for_a_hv) if a.axes_for_a_hv else None,
+        "a_hv_m_per_s2": _num(a.a_hv_m_per_s2),
+        "a8_m_per_s2": _num(e.a8_m_per_s2) if e else None,
+        "minutes_to_eav": _num(e.minutes_to_eav) if e else None,
+        "minutes_to_elv": _num(e.minutes_to_elv) if e else None,
+        "exposure_points": _num(e.exposure_points) if e else None,
+    }

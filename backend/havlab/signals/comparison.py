@@ -1,0 +1,142 @@
+"""Compare recordings with isolators against a baseline recording (bare handle): the paper's Table 3 and more.
+
+Built on `RecordingAnalysis` results, so the CLI (`havlab compare`) and the comparison service share one
+implementation. Channels are matched by name, or by position when the names differ.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from havlab.signals.analysis import ChannelAnalysis, RecordingAnalysis
+from havlab.signals.transmissibility import band_means, band_transmissibility, reduction_percent
+
+
+@dataclass(frozen=True)
+class ComparisonRow:
+    """One recording's channel against the matching baseline channel (reductions in %; TR dimensionless)."""
+
+    label: str
+    channel: str
+    baseline_channel: str
+    rms_m_per_s2: float
+    reduction_percent: float
+    weighted_rms_m_per_s2: float | None
+    weighted_reduction_percent: float | None
+    band_transmissibility: np.ndarray  # per third-octave band (unweighted band RMS ratio), NaN where undefined
+    tr_m: float
+    tr_h: float
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Baseline figures and one row per (recording, channel); `a_hv_reduction_percent` per label when 3-axis."""
+
+    baseline_label: str
+    baseline: tuple[ChannelAnalysis, ...]
+    rows: tuple[ComparisonRow, ...]
+    band_nominal_hz: np.ndarray
+    a_hv_reduction_percent: dict[str, float]
+
+
+def _match(
+    baseline: RecordingAnalysis, other: RecordingAnalysis, label: str
+) -> list[tuple[ChannelAnalysis, ChannelAnalysis]]:
+    names = {c.name for c in baseline.channels}
+    if all(c.name in names for c in other.channels):
+        return [(baseline.channel(c.name), c) for c in other.channels]
+    if len(other.channels) == len(baseline.channels):
+        return list(zip(baseline.channels, other.channels, strict=True))
+    raise ValueError(
+        f"cannot match the channels of {label} ({[c.name for c in other.channels]}) to the baseline's "
+        f"({[c.name for c in baseline.channels]}): use equal channel names or equal channel counts"
+    )
+
+
+def compare_analyses(
+    baseline: RecordingAnalysis,
+    others: Sequence[RecordingAnalysis],
+    labels: Sequence[str],
+    *,
+    baseline_label: str = "baseline",
+) -> Comparison:
+    """Reduction % = (1 - RMS / RMS_baseline) x 100 (paper Table 3), the same with Wh-weighted RMS, per-band
+    transmissibility and ISO 10819-style TR_M / TR_H, for every recording in `others` (labelled by `labels`)."""
+    if len(others) != len(labels):
+        raise ValueError(f"need one label per recording: {len(others)} recordings, {len(labels)} labels")
+    if any(not np.array_equal(baseline.bands.nominal_hz, o.bands.nominal_hz) for o in others):
+        raise ValueError("recordings were analysed with different third-octave bands")
+    rows: list[ComparisonRow] = []
+    a_hv_red: dict[str, float] = {}
+    for other, label in zip(others, labels, strict=True):
+        for b, c in _match(baseline, other, label):
+            tr = band_transmissibility(b.band_rms_m_per_s2, c.band_rms_m_per_s2)
+            means = band_means(baseline.bands, tr)
+            w_red = None
+            if c.weighted_rms_m_per_s2 is not None and b.weighted_rms_m_per_s2:
+                w_red = float(reduction_percent(c.weighted_rms_m_per_s2, b.weighted_rms_m_per_s2))
+            rows.append(
+                ComparisonRow(
+                    label=label,
+                    channel=c.name,
+                    baseline_channel=b.name,
+                    rms_m_per_s2=c.rms_m_per_s2,
+                    reduction_percent=float(reduction_percent(c.rms_m_per_s2, b.rms_m_per_s2)),
+                    weighted_rms_m_per_s2=c.weighted_rms_m_per_s2,
+                    weighted_reduction_percent=w_red,
+                    band_transmissibility=tr,
+                    tr_m=means.tr_m,
+                    tr_h=means.tr_h,
+                )
+            )
+        if other.a_hv_m_per_s2 is not None and baseline.a_hv_m_per_s2:
+            a_hv_red[label] = float(reduction_percent(other.a_hv_m_per_s2, baseline.a_hv_m_per_s2))
+    return Comparison(
+        baseline_label=baseline_label,
+        baseline=baseline.channels,
+        rows=tuple(rows),
+        band_nominal_hz=baseline.bands.nominal_hz,
+        a_hv_reduction_percent=a_hv_red,
+    )
+
+
+def _num(v: float | None) -> float | None:
+    return None if v is None or not math.isfinite(v) else float(v)
+
+
+def comparison_to_dict(c: Comparison) -> dict:
+    """JSON-ready dict (non-finite numbers as None) of a `Comparison`; the `havlab compare --json` shape."""
+    return {
+        "baseline": {
+            "label": c.baseline_label,
+            "channels": [
+                {
+                    "name": b.name,
+                    "rms_m_per_s2": _num(b.rms_m_per_s2),
+                    "weighted_rms_m_per_s2": _num(b.weighted_rms_m_per_s2),
+                }
+                for b in c.baseline
+            ],
+        },
+        "band_nominal_hz": [float(f) for f in c.band_nominal_hz],
+        "rows": [
+            {
+                "label": r.label,
+                "channel": r.channel,
+                "baseline_channel": r.baseline_channel,
+                "rms_m_per_s2": _num(r.rms_m_per_s2),
+                "reduction_percent": _num(r.reduction_percent),
+                "weighted_rms_m_per_s2": _num(r.weighted_rms_m_per_s2),
+                "weighted_reduction_percent": _num(r.weighted_reduction_percent),
+                "band_transmissibility": [_num(float(v)) for v in r.band_transmissibility],
+                "tr_m": _num(r.tr_m),
+                "tr_h": _num(r.tr_h),
+            }
+            for r in c.rows
+        ],
+        "a_hv_reduction_percent": {k: _num(v) for k, v in c.a_hv_reduction_percent.items()},
+    }

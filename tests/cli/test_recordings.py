@@ -1,0 +1,117 @@
+"""`havlab analyze` and `havlab compare` on generated CSVs (paper Table 3) and on the real recordings."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from havlab.cli import main
+
+FS = 5120.0
+PAPER_RMS = {"baseline": 0.9162, "silicon": 0.6063, "nitrile": 0.8138}  # paper Table 3 [m/s^2]
+
+
+def _csv(path: Path, samples: np.ndarray, fs: float = FS, names: tuple[str, ...] = ("ax", "ay", "az")) -> Path:
+    samples = np.atleast_2d(samples)
+    t = np.arange(samples.shape[1]) / fs
+    header = ",".join(["time [s]", *(f"{n} [m/s^2]" for n in names[: samples.shape[0]])])
+    np.savetxt(path, np.column_stack([t, samples.T]), delimiter=",", fmt="%.12g", header=header, comments="")
+    return path
+
+
+def _sine(rms: float, f: float = 80.0, seconds: float = 4.0) -> np.ndarray:
+    t = np.arange(round(seconds * FS)) / FS
+    return np.sqrt(2) * rms * np.sin(2 * np.pi * f * t)
+
+
+def _run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    code = main(list(argv))
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_analyze_json_three_axes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    f80 = 10**1.9  # exact base-10 centre of the 80 Hz band, where Table A.2 gives 0.202
+    x = np.vstack([_sine(3.0, f80), _sine(4.0, f80), _sine(12.0, f80)])
+    f = _csv(tmp_path / "tool.csv", x)
+    code, out, _ = _run(capsys, "analyze", str(f), "--exposure-hours", "2", "--json")
+    assert code == 0
+    d = json.loads(out)
+    ch = d["channels"]
+    assert [c["name"] for c in ch] == ["ax", "ay", "az"]
+    assert_allclose([c["rms_m_per_s2"] for c in ch], [3.0, 4.0, 12.0], rtol=2e-4)  # 317.7 periods
+    assert_allclose([c["peak_m_per_s2"] for c in ch], np.sqrt(2) * np.array([3.0, 4.0, 12.0]), rtol=1e-3)
+    assert_allclose([c["crest_factor"] for c in ch], np.sqrt(2), rtol=1e-3)
+    # Wh factor 0.202 at 80 Hz (ISO 5349-1 Table A.2); a_hv = 0.202 * 13
+    assert_allclose([c["weighted_rms_m_per_s2"] for c in ch], 0.202 * np.array([3.0, 4.0, 12.0]), rtol=0.01)
+    assert_allclose(d["a_hv_m_per_s2"], 0.202 * 13.0, rtol=0.01)
+    assert_allclose(d["a8_m_per_s2"], d["a_hv_m_per_s2"] * 0.5, rtol=1e-12)  # sqrt(2 h / 8 h)
+    assert_allclose(d["minutes_to_eav"], 480 * (2.5 / d["a_hv_m_per_s2"]) ** 2, rtol=1e-12)
+    assert_allclose(d["minutes_to_elv"], 480 * (5.0 / d["a_hv_m_per_s2"]) ** 2, rtol=1e-12)
+    assert_allclose(d["exposure_points"], 2 * d["a_hv_m_per_s2"] ** 2 * 2, rtol=1e-12)
+    bands = ch[2]["third_octave"]
+    assert [b["nominal_hz"] for b in bands][:3] == [6.3, 8.0, 10.0] and len(bands) == 24
+    b80 = next(b for b in bands if b["nominal_hz"] == 80.0)
+    assert_allclose(b80["rms_m_per_s2"], 12.0, rtol=1e-3)
+    assert_allclose(b80["weighted_rms_m_per_s2"], 0.202 * 12.0, rtol=5e-3)
+
+
+def test_analyze_text_output(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    f = _csv(tmp_path / "one.csv", _sine(1.0)[None], names=("handle",))
+    code, out, _ = _run(capsys, "analyze", str(f))
+    assert code == 0
+    assert "RMS [m/s^2]" in out and "handle" in out and "1250" in out
+    assert "a_hv needs three acceleration axes" in out
+
+
+def test_compare_reproduces_paper_table3(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    files = {k: _csv(tmp_path / f"{k}.csv", _sine(v)[None], names=("handle",)) for k, v in PAPER_RMS.items()}
+    paths = [str(files[k]) for k in ("baseline", "silicon", "nitrile")]
+    code, out, _ = _run(capsys, "compare", *paths, "--json")
+    assert code == 0
+    d = json.loads(out)
+    assert_allclose(d["baseline"]["channels"][0]["rms_m_per_s2"], 0.9162, rtol=1e-9)
+    rows = d["rows"]
+    assert [Path(r["label"]).stem for r in rows] == ["silicon", "nitrile"]
+    assert_allclose([r["rms_m_per_s2"] for r in rows], [0.6063, 0.8138], rtol=1e-9)
+    assert [round(r["reduction_percent"], 2) for r in rows] == [33.82, 11.18]
+    # same frequency content: the weighted reduction equals the unweighted one, transmissibility = RMS ratio
+    assert_allclose([r["weighted_reduction_percent"] for r in rows], [r["reduction_percent"] for r in rows], atol=1e-6)
+    k80 = d["band_nominal_hz"].index(80.0)
+    assert_allclose(rows[0]["band_transmissibility"][k80], 0.6063 / 0.9162, rtol=1e-6)
+    code, text, _ = _run(capsys, "compare", str(files["baseline"]), str(files["silicon"]))
+    assert code == 0 and "33.82 %" in text
+
+
+def test_malformed_file_exits_with_the_readers_message(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bad = tmp_path / "bad.csv"
+    bad.write_text("time [s],ax [m/s^2]\n0,1\n0.001,abc\n0.002,3\n")
+    code, _, err = _run(capsys, "analyze", str(bad))
+    assert code == 2
+    assert err.startswith("havlab analyze: Cannot read bad.csv") and "line" in err
+
+
+def test_analyze_real_tdms_matches_insightcm_rms(real_data: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # independent reference: RMS_g stored by NI InsightCM in the file's channel properties (SOURCES.md)
+    code, out, _ = _run(capsys, "analyze", str(real_data / "tdms/nitdms__cooling_tower_pump.tdms"), "--json")
+    assert code == 0
+    d = json.loads(out)
+    rms_g = [c["rms_m_per_s2"] / 9.80665 for c in d["channels"]]
+    assert_allclose(rms_g, [0.189291, 0.151484, 0.182995], rtol=2e-5)
+    assert d["sample_rate_hz"] == 5000.0 and d["a_hv_m_per_s2"] is not None
+
+
+def test_analyze_real_low_rate_csv(real_data: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    f = real_data / "csv/etakerim__L35_1915_Most_Kutiky_neutral.csv"
+    code, out, _ = _run(capsys, "analyze", str(f), "--sample-rate-hz", "500", "--unitless-as", "m/s^2",
+                        "--remove-dc", "--json")  # fmt: skip
+    assert code == 0
+    d = json.loads(out)
+    # SOURCES.md: x/y/z std 0.116, 0.213, 0.183 m/s^2 (std = RMS after removing the mean)
+    assert_allclose([c["rms_m_per_s2"] for c in d["channels"]], [0.116, 0.213, 0.183], atol=1.5e-3)
+    assert d["a_hv_m_per_s2"] is None and "500 Hz" in d["weighting_note"]
+    assert all(c["weighted_rms_m_per_s2"] is None for c in d["channels"])
