@@ -11,6 +11,7 @@ its float64 array; the file's data never sit in memory twice (only one channel's
 
 from __future__ import annotations
 
+import logging
 import struct
 import warnings
 from datetime import UTC, datetime, timedelta
@@ -23,6 +24,20 @@ from havlab.io.errors import RecordingError
 from havlab.io.recording import Recording
 from havlab.io.timebase import snap_rate
 from havlab.io.units import RawChannel, to_si
+
+_LEAD_IN_BYTES = 28
+
+
+class _Capture(logging.Handler):
+    """Collects nptdms log warnings (it reports truncated segments through logging, not exceptions)."""
+
+    def __init__(self) -> None:
+        super().__init__(logging.WARNING)
+        self.messages: list[str] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.messages.append(record.getMessage())
+
 
 _RATE_REL_TOL = 1e-9  # wf_increment is a double of 1/rate: snap within double-rounding only
 
@@ -57,19 +72,33 @@ def read_tdms(path: str | Path, *, group: str | None = None, sample_rate_hz: flo
         raise RecordingError(f"cannot open the file ({exc.strerror})", file=shown) from None
     if magic != b"TDSm":
         raise RecordingError("not a TDMS file (it does not start with 'TDSm')", file=shown)
+    if p.stat().st_size < _LEAD_IN_BYTES:
+        raise RecordingError(f"the TDMS file is truncated ({p.stat().st_size} bytes, shorter than one segment "
+                             "lead-in)", file=shown)
     notes: list[str] = []
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        try:
+    logged = _Capture()
+    log = logging.getLogger("nptdms")
+    log.addHandler(logged)
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
             with TdmsFile.open(p) as tdms:
                 rec = _read_group(tdms, group, shown, sample_rate_hz, notes)
-        except RecordingError:
-            raise
-        except (ValueError, KeyError, EOFError, struct.error, OSError, IndexError) as exc:
-            raise RecordingError(f"the TDMS file is damaged or truncated ({type(exc).__name__}: {exc})",
-                                 file=shown) from None
-    for w in caught:
-        notes.append(f"nptdms: {w.message}")
+    except RecordingError:
+        raise
+    except (ValueError, KeyError, EOFError, struct.error, OSError, IndexError) as exc:
+        raise RecordingError(f"the TDMS file is damaged or truncated ({type(exc).__name__}: {exc})",
+                             file=shown) from None
+    finally:
+        log.removeHandler(logged)
+    if any("less data than expected" in m for m in logged.messages):
+        raise RecordingError("the TDMS file is truncated: its last segment holds less data than its header "
+                             "announces", file=shown)
+    if any("metadata is incomplete" in m for m in logged.messages):
+        raise RecordingError("the TDMS file is truncated: the metadata of its last segment is incomplete",
+                             file=shown)
+    notes += [f"nptdms: {m}" for m in logged.messages]
+    notes += [f"nptdms: {w.message}" for w in caught]
     raw, rate, start, meta = rec
     channels, unit_notes = to_si(raw, file=shown, sensitivity_mv_per_g=sensitivity_mv_per_g,
                                  sensitivity_mv_per_m_per_s2=sensitivity_mv_per_m_per_s2, remove_dc=remove_dc)
@@ -87,6 +116,8 @@ def _read_group(tdms: TdmsFile, group: str | None, shown: str, sample_rate_hz: f
         chosen = tdms[group]
     else:
         with_data = [g for g in groups if any(len(c) > 0 for c in g.channels())]
+        if not names:
+            raise RecordingError("the TDMS file holds no groups (empty or truncated)", file=shown)
         if not with_data:
             raise RecordingError(f"no group holds samples (groups: {names})", file=shown)
         chosen = with_data[0]
