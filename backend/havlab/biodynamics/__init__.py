@@ -1,1 +1,120 @@
-"""havlab.biodynamics."""
+"""havlab.biodynamics: lumped mass-spring-damper models of the hand-arm system (paper Table 1, eq. 1-10).
+
+Pure numerics (numpy, scipy, python-control); SI units throughout; segment index 0 = segment 1 (upper arm, next to
+the fixed shoulder), index n-1 = the outermost mass on which the handle acts.
+
+Parameter sets (parameters.py)
+    ParameterSet, ParameterError(field, index), with_isolator(hand, mass_kg=, stiffness_n_per_m=,
+    damping_ns_per_m=), PRESETS / get_preset("paper-4dof" | "paper-5dof-isolator"), PAPER_ISOLATOR, MAX_DOF.
+Assembly (chain.py, statespace.py)
+    chain_matrices(p) -> ChainMatrices(M, C, K, b); base_excitation_matrices(p); static_deflection(p, force_n)
+    -> K^-1 b F [m]; state_space(p, excitation="force"|"motion") -> control.StateSpace with states
+    (x1..xn, v1..vn) and outputs (x1..xn, v1..vn, a1..an); state_matrices(p) -> StateMatrices(a, b, c, d).
+    Excitation "force": u = F [N] on mass n. "motion": u = handle acceleration [m/s^2], mass n moves with the
+    handle and masses 1..n-1 are driven through spring/damper n.
+Time response (timeresponse.py)
+    time_response(p, kind="step"|"impulse"|"sine"|"sweep"|"signal", amplitude=, duration_s=, sample_rate_hz=,
+    excitation=, frequency_hz=, start_hz=, end_hz=, signal=) -> TimeResponse (time_s, displacement_m,
+    velocity_m_per_s, acceleration_m_per_s2 (n, N) from the exact discretisation, acceleration_ivp_m_per_s2 from
+    solve_ivp Radau, solver_max_difference (relative to the largest peak), solver: SolverSettings,
+    metrics: SegmentMetrics per segment); step_response(p, amplitude); settling_time(t, y).
+Frequency response (frequency.py)
+    frequency_grid(start_hz, stop_hz, n); frequency_response(p or [p, ...], frequencies_hz) -> FrequencyResponse
+    (transmissibility X_i/X_n, receptance, accelerance, impedance F/v_n, apparent mass F/a_n);
+    chain_frequency_response(masses, damping, stiffness arrays (..., n), f); insertion_ratio(hand, isolated, f)
+    -> InsertionRatio(same_force, same_motion); isolator_variants(hand, mass_kg[], stiffness_n_per_m[],
+    damping_ns_per_m[], f) -> IsolatorVariants (fast path: 10^4 variants x 400 frequencies in ~0.1 s).
+Modes (modes.py)
+    modes(p, excitation="force"|"motion") -> Modes(undamped_frequencies_hz, mode_shapes, damped: DampedMode[],
+    overdamped: OverdampedRoot[]).
+Paper reproduction (paper.py)
+    PAPER_STEP_AMPLITUDE_N, PAPER_SEGMENT_INDEX, reproduce_paper() -> PaperReproduction; docs/paper-reproduction.md.
+"""
+
+from havlab.biodynamics.chain import (
+    EXCITATIONS,
+    BaseExcitationMatrices,
+    ChainMatrices,
+    base_excitation_matrices,
+    chain_matrices,
+    chain_matrix,
+    static_deflection,
+)
+from havlab.biodynamics.frequency import (
+    FrequencyResponse,
+    InsertionRatio,
+    IsolatorVariants,
+    chain_frequency_response,
+    frequency_grid,
+    frequency_response,
+    insertion_ratio,
+    isolator_variants,
+)
+from havlab.biodynamics.modes import DampedMode, Modes, OverdampedRoot, modes
+from havlab.biodynamics.paper import PAPER_SEGMENT_INDEX, PAPER_STEP_AMPLITUDE_N, PaperReproduction, reproduce_paper
+from havlab.biodynamics.parameters import (
+    MAX_DOF,
+    PAPER_4DOF,
+    PAPER_5DOF_ISOLATOR,
+    PAPER_ISOLATOR,
+    PRESETS,
+    ParameterError,
+    ParameterSet,
+    get_preset,
+    with_isolator,
+)
+from havlab.biodynamics.statespace import StateMatrices, state_matrices, state_space
+from havlab.biodynamics.timeresponse import (
+    INPUT_KINDS,
+    SegmentMetrics,
+    SolverSettings,
+    TimeResponse,
+    settling_time,
+    step_response,
+    time_response,
+)
+
+__all__ = [
+    "EXCITATIONS",
+    "INPUT_KINDS",
+    "MAX_DOF",
+    "PAPER_4DOF",
+    "PAPER_5DOF_ISOLATOR",
+    "PAPER_ISOLATOR",
+    "PAPER_SEGMENT_INDEX",
+    "PAPER_STEP_AMPLITUDE_N",
+    "PRESETS",
+    "BaseExcitationMatrices",
+    "ChainMatrices",
+    "DampedMode",
+    "FrequencyResponse",
+    "InsertionRatio",
+    "IsolatorVariants",
+    "Modes",
+    "OverdampedRoot",
+    "PaperReproduction",
+    "ParameterError",
+    "ParameterSet",
+    "SegmentMetrics",
+    "SolverSettings",
+    "StateMatrices",
+    "TimeResponse",
+    "base_excitation_matrices",
+    "chain_frequency_response",
+    "chain_matrices",
+    "chain_matrix",
+    "frequency_grid",
+    "frequency_response",
+    "get_preset",
+    "insertion_ratio",
+    "isolator_variants",
+    "modes",
+    "reproduce_paper",
+    "settling_time",
+    "state_matrices",
+    "state_space",
+    "static_deflection",
+    "step_response",
+    "time_response",
+    "with_isolator",
+]

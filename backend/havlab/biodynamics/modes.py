@@ -1,0 +1,120 @@
+"""Natural frequencies, mode shapes and damping of a hand-arm chain.
+
+- Undamped modes: the generalised symmetric eigenproblem K phi = w^2 M phi (`scipy.linalg.eigh(K, M)`), shapes
+  mass-normalised (phi^T M phi = 1) and then scaled so that the largest |component| of each is +1 for display.
+- Damped modes: eigenvalues s of the state matrix A (statespace). A complex pair s = -zeta w_n +- i w_d gives the
+  natural frequency |s| / 2 pi, the damped natural frequency |Im s| / 2 pi and the damping ratio -Re s / |s|.
+  A real root s < 0 is over-damped (no oscillation): reported with its time constant -1/s and its corner
+  frequency -s / 2 pi. The hand-arm chains have such roots near 2 and 7 kHz.
+
+`excitation="motion"` gives the modes of the chain with the handle held (mass n moving with the handle): the
+eigenproblem of the first n-1 masses; the handle's double integrator (two zero roots) is left out.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from havlab.biodynamics.chain import base_excitation_matrices, chain_matrices, check_excitation
+from havlab.biodynamics.parameters import ParameterSet
+from havlab.biodynamics.statespace import state_matrices
+
+#: |Im s| / |s| below this counts as a real (over-damped) root.
+REAL_ROOT_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class DampedMode:
+    """One under-damped pole pair: frequencies [Hz] and damping ratio (dimensionless, 0 < zeta < 1)."""
+
+    natural_frequency_hz: float
+    damped_frequency_hz: float
+    damping_ratio: float
+    eigenvalue_real: float
+    eigenvalue_imag: float
+
+
+@dataclass(frozen=True)
+class OverdampedRoot:
+    """One real, negative pole s [1/s]: time constant -1/s [s] and corner frequency -s / 2 pi [Hz]."""
+
+    eigenvalue: float
+    time_constant_s: float
+    corner_frequency_hz: float
+
+
+@dataclass(frozen=True)
+class Modes:
+    """Modal summary of a chain.
+
+    undamped_frequencies_hz: (m,) ascending; mode_shapes: (m, m) column j = shape of mode j (max |.| = 1, index 0
+    = segment 1); damped: under-damped pairs by ascending natural frequency; overdamped: real roots by ascending
+    corner frequency. m = n (force) or n - 1 (motion: handle held).
+    """
+
+    parameter_set: str
+    excitation: str
+    segment_names: tuple[str, ...]
+    undamped_frequencies_hz: np.ndarray
+    mode_shapes: np.ndarray
+    damped: tuple[DampedMode, ...]
+    overdamped: tuple[OverdampedRoot, ...]
+
+
+def undamped_modes(mass_kg: np.ndarray, stiffness_n_per_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Natural frequencies [Hz] (ascending) and mass-normalised mode shapes (columns) of K phi = w^2 M phi."""
+    w2, phi = scipy.linalg.eigh(stiffness_n_per_m, mass_kg)
+    return np.sqrt(np.clip(w2, 0.0, None)) / (2 * np.pi), phi
+
+
+def classify_poles(poles: np.ndarray) -> tuple[tuple[DampedMode, ...], tuple[OverdampedRoot, ...]]:
+    """Split stable poles [1/s] into under-damped pairs (one per pair, Im > 0) and real over-damped roots."""
+    damped, real = [], []
+    for s in np.asarray(poles, dtype=complex):
+        mag = abs(s)
+        if mag == 0.0:
+            continue
+        if abs(s.imag) <= REAL_ROOT_TOLERANCE * mag:
+            real.append(OverdampedRoot(float(s.real), float(-1.0 / s.real), float(-s.real / (2 * np.pi))))
+        elif s.imag > 0:
+            damped.append(
+                DampedMode(
+                    natural_frequency_hz=float(mag / (2 * np.pi)),
+                    damped_frequency_hz=float(s.imag / (2 * np.pi)),
+                    damping_ratio=float(-s.real / mag),
+                    eigenvalue_real=float(s.real),
+                    eigenvalue_imag=float(s.imag),
+                )
+            )
+    damped.sort(key=lambda d: d.natural_frequency_hz)
+    real.sort(key=lambda r: r.corner_frequency_hz)
+    return tuple(damped), tuple(real)
+
+
+def modes(params: ParameterSet, *, excitation: str = "force") -> Modes:
+    """Undamped and damped modes of the chain (free handle: "force"; handle held: "motion")."""
+    excitation = check_excitation(excitation)
+    if excitation == "force":
+        ch = chain_matrices(params)
+        m, c, k = ch.mass_kg, ch.damping_ns_per_m, ch.stiffness_n_per_m
+        names = params.segment_names
+    else:
+        be = base_excitation_matrices(params)
+        m, c, k = be.mass_kg, be.damping_ns_per_m, be.stiffness_n_per_m
+        names = params.segment_names[:-1]
+    nm = m.shape[0]
+    if nm == 0:
+        return Modes(params.name, excitation, names, np.zeros(0), np.zeros((0, 0)), (), ())
+    freqs, phi = undamped_modes(m, k)
+    idx = np.argmax(np.abs(phi), axis=0)
+    shapes = phi / phi[idx, np.arange(nm)]
+    if excitation == "force":
+        a = state_matrices(params).a
+    else:
+        minv = np.diag(1.0 / np.diag(m))
+        a = np.block([[np.zeros((nm, nm)), np.eye(nm)], [-minv @ k, -minv @ c]])
+    damped, real = classify_poles(np.linalg.eigvals(a))
+    return Modes(params.name, excitation, names, freqs, shapes, damped, real)

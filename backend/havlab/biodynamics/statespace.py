@@ -1,0 +1,83 @@
+"""State-space form of a hand-arm chain (paper eq. 6-10, corrected), as a python-control `StateSpace`.
+
+State ordering (documented contract; the paper interleaves (x_1, x_1', x_2, ...), HAVlab does not):
+
+    z = (x_1, ..., x_n, v_1, ..., v_n)            positions [m] then velocities [m/s], index 0 = segment 1
+
+Outputs, 3n of them: y = (x_1..x_n, v_1..v_n, a_1..a_n) [m, m/s, m/s^2]. The accelerations
+a = M^-1 (b u - C v - K x) depend directly on the input, hence the feed-through term D.
+
+Excitations (input u, one of them):
+- "force": u = F [N] on the outermost mass n (the paper's case).
+- "motion": u = a_h [m/s^2], the handle acceleration; mass n moves with the handle (x_n'' = a_h) and masses
+  1..n-1 are driven through spring/damper n (base excitation). Rows 1..n-1 of the equations are those of the
+  force case; row n is replaced by the handle's prescribed motion, so the state and outputs keep the same order
+  and segment n's outputs are the handle's own displacement/velocity/acceleration.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control
+import numpy as np
+
+from havlab.biodynamics.chain import chain_matrices, check_excitation
+from havlab.biodynamics.parameters import ParameterSet
+
+
+@dataclass(frozen=True)
+class StateMatrices:
+    """A (2n, 2n), B (2n, 1), C (3n, 2n), D (3n, 1) of z' = A z + B u, y = C z + D u (ordering: module doc)."""
+
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    d: np.ndarray
+
+
+def state_matrices(params: ParameterSet, *, excitation: str = "force") -> StateMatrices:
+    """The state-space matrices of `params` under a handle force [N] or a handle acceleration [m/s^2]."""
+    excitation = check_excitation(excitation)
+    ch = chain_matrices(params)
+    n = ch.n_dof
+    minv = np.diag(1.0 / np.diag(ch.mass_kg))
+    acc_x = -minv @ ch.stiffness_n_per_m  # accelerations per unit displacement
+    acc_v = -minv @ ch.damping_ns_per_m  # accelerations per unit velocity
+    acc_u = minv @ ch.input_vector  # accelerations per unit force
+    if excitation == "motion":
+        acc_x[-1, :] = 0.0
+        acc_v[-1, :] = 0.0
+        acc_u = np.zeros(n)
+        acc_u[-1] = 1.0
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [acc_x, acc_v]])
+    b = np.concatenate([np.zeros(n), acc_u])[:, None]
+    c = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), np.eye(n)], [acc_x, acc_v]])
+    d = np.concatenate([np.zeros(2 * n), acc_u])[:, None]
+    return StateMatrices(a=a, b=b, c=c, d=d)
+
+
+def state_names(n: int) -> list[str]:
+    """Names of the 2n states in order: x1..xn, v1..vn."""
+    return [f"x{i}" for i in range(1, n + 1)] + [f"v{i}" for i in range(1, n + 1)]
+
+
+def output_names(n: int) -> list[str]:
+    """Names of the 3n outputs in order: x1..xn, v1..vn, a1..an."""
+    return state_names(n) + [f"a{i}" for i in range(1, n + 1)]
+
+
+def state_space(params: ParameterSet, *, excitation: str = "force") -> control.StateSpace:
+    """python-control StateSpace of the chain; input "F" [N] (force) or "a_h" [m/s^2] (motion); see module doc."""
+    m = state_matrices(params, excitation=excitation)
+    n = params.n_dof
+    return control.StateSpace(
+        m.a,
+        m.b,
+        m.c,
+        m.d,
+        states=state_names(n),
+        outputs=output_names(n),
+        inputs=["F" if excitation == "force" else "a_h"],
+        name=params.name,
+    )

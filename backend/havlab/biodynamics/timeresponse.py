@@ -1,0 +1,313 @@
+"""Time response of a hand-arm chain by two independent solvers (paper section 2: Simulink vs state space).
+
+1. Numerical integration of z' = A z + B u(t) (M x'' + C x' + K x = b F in first-order form) with
+   `scipy.integrate.solve_ivp`. The chains have over-damped poles near 2 and 7 kHz next to a 7 Hz arm mode, so
+   they are stiff: LSODA (ODEPACK; switches between Adams and BDF on detected stiffness) with the constant
+   Jacobian A, rtol 1e-11 and a per-state atol of rtol x the state's largest magnitude (the magnitudes taken from
+   solution 2: tolerance scaling only). LSODA was chosen over Radau and BDF after measuring all three: for the same
+   agreement it is 5-10x faster here (Radau rtol 1e-9: 6e-9 in 0.19 s; LSODA rtol 1e-11: 8e-10 in 0.04 s).
+2. The exact discretisation of the state-space model through the matrix exponential (python-control
+   `forced_response`, first-order hold of the input between samples).
+
+Inputs: steps and impulses are the same for both solvers (a constant; impulses are applied as the initial state
+z(0+) = B I, so no Dirac is sampled) and the difference is the solvers' alone (< 1e-9 of the peak). For sines and
+sweeps the integrator gets the analytic u(t) and for sampled signals a cubic spline through the samples (a
+piecewise-linear input kinks at every sample, which costs an implicit integrator ~100x more steps), while the
+discretisation holds the samples linearly: the reported difference then also contains that input-reconstruction
+error, of order (2 pi f / fs)^2 at frequency f, a useful warning when the sample rate is too low.
+
+Input units: "force" excitation u = F [N] (impulse: N s); "motion" excitation u = a_h [m/s^2] (impulse: m/s).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import control
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.interpolate import CubicSpline
+from scipy.signal import chirp
+
+from havlab.biodynamics.chain import check_excitation
+from havlab.biodynamics.parameters import ParameterSet
+from havlab.biodynamics.statespace import state_matrices, state_space
+
+#: Input kinds accepted by `time_response`.
+INPUT_KINDS: tuple[str, ...] = ("step", "impulse", "sine", "sweep", "signal")
+DEFAULT_DURATION_S = 0.5
+DEFAULT_SAMPLE_RATE_HZ = 20_000.0
+IVP_METHOD = "LSODA"
+IVP_RTOL = 1e-11
+#: Settling band of `settling_time_s`, a fraction of the peak magnitude (2 %).
+SETTLING_FRACTION = 0.02
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """How the two solvers ran: solve_ivp method and tolerances, and the discretisation used."""
+
+    ivp_method: str
+    ivp_rtol: float
+    ivp_atol: tuple[float, ...]
+    ivp_nfev: int
+    discretisation: str
+
+
+@dataclass(frozen=True)
+class SegmentMetrics:
+    """Acceleration metrics of one segment [m/s^2, s] from the state-space solution.
+
+    settling_time_s: the last time the acceleration is farther than 2 % of its peak magnitude from its final
+    value (the crossing interpolated between samples; 0 when it never leaves the band).
+    final_* are the values at the last sample.
+    """
+
+    index: int
+    name: str
+    peak_acceleration_m_per_s2: float
+    time_of_peak_s: float
+    settling_time_s: float
+    rms_acceleration_m_per_s2: float
+    final_acceleration_m_per_s2: float
+    final_displacement_m: float
+    solver_max_difference_m_per_s2: float
+
+
+@dataclass(frozen=True)
+class TimeResponse:
+    """Response of every segment (rows, index 0 = segment 1) on `time_s`.
+
+    displacement_m, velocity_m_per_s, acceleration_m_per_s2: (n, N) from the exact state-space discretisation;
+    acceleration_ivp_m_per_s2: (n, N) from solve_ivp. solver_max_difference: the largest |difference| of the
+    accelerations divided by the largest peak acceleration over all segments (dimensionless).
+    """
+
+    parameter_set: str
+    segment_names: tuple[str, ...]
+    excitation: str
+    input_kind: str
+    input_unit: str
+    time_s: np.ndarray
+    input: np.ndarray
+    displacement_m: np.ndarray
+    velocity_m_per_s: np.ndarray
+    acceleration_m_per_s2: np.ndarray
+    acceleration_ivp_m_per_s2: np.ndarray
+    solver_max_difference: float
+    solver_max_difference_m_per_s2: float
+    solver: SolverSettings
+    metrics: tuple[SegmentMetrics, ...]
+
+
+def settling_time(t: np.ndarray, y: np.ndarray, *, fraction: float = SETTLING_FRACTION) -> float:
+    """Last time [s] at which |y - y[-1]| exceeds `fraction` x max|y| (linear crossing between samples)."""
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    band = fraction * float(np.max(np.abs(y)))
+    dev = np.abs(y - y[-1])
+    outside = np.flatnonzero(dev > band)
+    if outside.size == 0:
+        return 0.0
+    k = int(outside[-1])
+    if k + 1 >= t.size:
+        return float(t[k])
+    d0, d1 = dev[k], dev[k + 1]
+    return float(t[k] + (t[k + 1] - t[k]) * (d0 - band) / (d0 - d1))
+
+
+def _time_grid(duration_s: float, sample_rate_hz: float) -> np.ndarray:
+    if not np.isfinite(duration_s) or duration_s <= 0:
+        raise ValueError(f"duration_s must be > 0, got {duration_s}")
+    if not np.isfinite(sample_rate_hz) or sample_rate_hz <= 0:
+        raise ValueError(f"sample_rate_hz must be > 0, got {sample_rate_hz}")
+    n = round(duration_s * sample_rate_hz) + 1
+    if n < 2:
+        raise ValueError(f"duration_s x sample_rate_hz gives {n} sample; need at least 2")
+    return np.arange(n) / sample_rate_hz
+
+
+def _check_frequency(name: str, f: float, sample_rate_hz: float) -> None:
+    if not np.isfinite(f) or f <= 0:
+        raise ValueError(f"{name} must be > 0 Hz, got {f}")
+    if f >= sample_rate_hz / 2:
+        raise ValueError(f"{name} = {f} Hz is not below the Nyquist frequency {sample_rate_hz / 2} Hz")
+
+
+def input_function(
+    kind: str,
+    duration_s: float,
+    sample_rate_hz: float,
+    *,
+    amplitude: float = 1.0,
+    frequency_hz: float | None = None,
+    start_hz: float | None = None,
+    end_hz: float | None = None,
+) -> Callable[[np.ndarray | float], np.ndarray]:
+    """A standard input u(t) as a vectorised function of t [s]: step (amplitude from t = 0), impulse (zeros: it is
+    applied as an initial state), sine (amplitude x sin(2 pi f t)) or logarithmic sweep start_hz -> end_hz over
+    duration_s (`scipy.signal.chirp`, starting at 0). Frequencies must lie below sample_rate_hz / 2."""
+    amp = float(amplitude)
+    if kind == "step":
+        return lambda t: np.full(np.shape(t), amp)
+    if kind == "impulse":
+        return lambda t: np.zeros(np.shape(t))
+    if kind == "sine":
+        if frequency_hz is None:
+            raise ValueError("a sine input needs frequency_hz")
+        _check_frequency("frequency_hz", frequency_hz, sample_rate_hz)
+        w = 2 * np.pi * float(frequency_hz)
+        return lambda t: amp * np.sin(w * np.asarray(t))
+    if kind == "sweep":
+        if start_hz is None or end_hz is None:
+            raise ValueError("a sweep input needs start_hz and end_hz")
+        _check_frequency("start_hz", start_hz, sample_rate_hz)
+        _check_frequency("end_hz", end_hz, sample_rate_hz)
+        method = "linear" if start_hz == end_hz else "logarithmic"
+        return lambda t: amp * chirp(t, f0=start_hz, t1=duration_s, f1=end_hz, method=method, phi=-90)
+    raise ValueError(f"input kind {kind!r} is not one of {list(INPUT_KINDS)}")
+
+
+def _simulate(
+    params: ParameterSet,
+    t: np.ndarray,
+    u: np.ndarray,
+    z0: np.ndarray,
+    excitation: str,
+    kind: str,
+    analytic: Callable[[float], float] | None = None,
+) -> TimeResponse:
+    n = params.n_dof
+    sm = state_matrices(params, excitation=excitation)
+    sys = state_space(params, excitation=excitation)
+    exact = control.forced_response(sys, timepts=t, inputs=u, initial_state=z0, return_states=True)
+    z_exact = np.asarray(exact.states)
+    y_exact = np.asarray(exact.outputs)
+
+    scale = np.max(np.abs(z_exact), axis=1)
+    scale = np.where(scale > 0, scale, max(float(np.max(scale)), 1e-300))
+    atol = IVP_RTOL * scale
+    a_mat, b_vec = sm.a, sm.b[:, 0]
+
+    if np.all(u == u[0]):  # constant input (step, impulse): both solvers see exactly the same input
+        bu = b_vec * float(u[0])
+
+        def rhs(time: float, z: np.ndarray) -> np.ndarray:
+            return a_mat @ z + bu
+
+    else:
+        # A smooth input for the integrator (the analytic function where there is one, else a cubic spline
+        # through the samples): a piecewise-linear input has a kink at every sample, which costs an implicit
+        # integrator ~100x more steps for no gain.
+        u_fun = analytic if analytic is not None else CubicSpline(t, u)
+
+        def rhs(time: float, z: np.ndarray) -> np.ndarray:
+            return a_mat @ z + b_vec * float(u_fun(time))
+
+    sol = solve_ivp(
+        rhs, (float(t[0]), float(t[-1])), z0, method=IVP_METHOD, t_eval=t, rtol=IVP_RTOL, atol=atol,
+        jac=lambda time, z: a_mat,
+    )
+    if not sol.success:  # pragma: no cover - LSODA on a linear, stable system does not fail
+        raise RuntimeError(f"solve_ivp failed: {sol.message}")
+    acc_ivp = sm.c[2 * n :] @ sol.y + sm.d[2 * n :] @ u[None, :]
+
+    disp, vel, acc = y_exact[:n], y_exact[n : 2 * n], y_exact[2 * n :]
+    diff = np.max(np.abs(acc - acc_ivp), axis=1)
+    peaks = np.max(np.abs(acc), axis=1)
+    overall_peak = float(np.max(peaks))
+    metrics = []
+    for i in range(n):
+        k = int(np.argmax(np.abs(acc[i])))
+        metrics.append(
+            SegmentMetrics(
+                index=i + 1,
+                name=params.segment_names[i],
+                peak_acceleration_m_per_s2=float(peaks[i]),
+                time_of_peak_s=float(t[k]),
+                settling_time_s=settling_time(t, acc[i]),
+                rms_acceleration_m_per_s2=float(np.sqrt(np.mean(acc[i] ** 2))),
+                final_acceleration_m_per_s2=float(acc[i, -1]),
+                final_displacement_m=float(disp[i, -1]),
+                solver_max_difference_m_per_s2=float(diff[i]),
+            )
+        )
+    max_diff = float(np.max(diff))
+    return TimeResponse(
+        parameter_set=params.name,
+        segment_names=params.segment_names,
+        excitation=excitation,
+        input_kind=kind,
+        input_unit=("N s" if kind == "impulse" else "N") if excitation == "force" else
+        ("m/s" if kind == "impulse" else "m/s^2"),
+        time_s=t,
+        input=u,
+        displacement_m=disp,
+        velocity_m_per_s=vel,
+        acceleration_m_per_s2=acc,
+        acceleration_ivp_m_per_s2=acc_ivp,
+        solver_max_difference=max_diff / overall_peak if overall_peak > 0 else 0.0,
+        solver_max_difference_m_per_s2=max_diff,
+        solver=SolverSettings(
+            ivp_method=IVP_METHOD,
+            ivp_rtol=IVP_RTOL,
+            ivp_atol=tuple(float(a) for a in atol),
+            ivp_nfev=int(sol.nfev),
+            discretisation="exact: matrix exponential, first-order hold (python-control forced_response)",
+        ),
+        metrics=tuple(metrics),
+    )
+
+
+def time_response(
+    params: ParameterSet,
+    kind: str = "step",
+    *,
+    amplitude: float = 1.0,
+    duration_s: float = DEFAULT_DURATION_S,
+    sample_rate_hz: float = DEFAULT_SAMPLE_RATE_HZ,
+    excitation: str = "force",
+    frequency_hz: float | None = None,
+    start_hz: float | None = None,
+    end_hz: float | None = None,
+    signal: np.ndarray | None = None,
+) -> TimeResponse:
+    """Response of the chain to a standard input or a sampled signal, by both solvers.
+
+    kind: "step" (amplitude [N or m/s^2] from t = 0), "impulse" (amplitude [N s or m/s] at t = 0), "sine"
+    (amplitude, frequency_hz), "sweep" (amplitude, logarithmic start_hz -> end_hz over duration_s) or "signal"
+    (`signal` sampled at `sample_rate_hz`, scaled by `amplitude`; duration_s is then its length).
+    excitation: "force" (F on the outermost mass) or "motion" (handle acceleration, see statespace).
+    """
+    excitation = check_excitation(excitation)
+    if not np.isfinite(amplitude):
+        raise ValueError(f"amplitude must be finite, got {amplitude}")
+    n = params.n_dof
+    if kind == "signal":
+        if signal is None:
+            raise ValueError("input kind 'signal' needs the signal samples")
+        u = np.asarray(signal, dtype=float) * float(amplitude)
+        if u.ndim != 1 or u.size < 2:
+            raise ValueError(f"signal must be 1-D with at least 2 samples, got shape {u.shape}")
+        if not np.all(np.isfinite(u)):
+            raise ValueError(f"signal[{int(np.flatnonzero(~np.isfinite(u))[0])}] is not finite")
+        if not np.isfinite(sample_rate_hz) or sample_rate_hz <= 0:
+            raise ValueError(f"sample_rate_hz must be > 0, got {sample_rate_hz}")
+        t = np.arange(u.size) / float(sample_rate_hz)
+        analytic = None
+    else:
+        t = _time_grid(duration_s, sample_rate_hz)
+        fun = input_function(kind, float(t[-1]), sample_rate_hz, amplitude=amplitude, frequency_hz=frequency_hz,
+                             start_hz=start_hz, end_hz=end_hz)
+        u = fun(t)
+        analytic = fun if kind in ("sine", "sweep") else None
+    z0 = np.zeros(2 * n)
+    if kind == "impulse":
+        z0 = state_matrices(params, excitation=excitation).b[:, 0] * float(amplitude)
+    return _simulate(params, t, u, z0, excitation, kind, analytic)
+
+
+def step_response(params: ParameterSet, amplitude: float = 1.0, **kwargs: float | str) -> TimeResponse:
+    """`time_response(params, "step", amplitude=...)`: the paper's input (F [N] on the outermost mass)."""
+    return time_response(params, "step", amplitude=amplitude, **kwargs)  # type: ignore[arg-type]

@@ -1,0 +1,129 @@
+"""Time responses against closed forms, between the two solvers, and against the frequency response."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from havlab.biodynamics import (
+    PAPER_4DOF,
+    PAPER_5DOF_ISOLATOR,
+    frequency_response,
+    settling_time,
+    static_deflection,
+    time_response,
+)
+from tests.biodynamics.conftest import one_dof
+
+M, C, K = 2.0, 8.0, 800.0  # wn = 20 rad/s, zeta = 0.1
+WN = np.sqrt(K / M)
+SIGMA = C / (2 * M)
+WD = np.sqrt(WN**2 - SIGMA**2)
+
+
+def test_one_dof_step_closed_form() -> None:
+    f = 3.0
+    r = time_response(one_dof(M, C, K), "step", amplitude=f, duration_s=2.0, sample_rate_hz=2000.0)
+    t = r.time_s
+    e = np.exp(-SIGMA * t)
+    x = f / K * (1 - e * (np.cos(WD * t) + SIGMA / WD * np.sin(WD * t)))
+    v = f / (M * WD) * e * np.sin(WD * t)
+    a = f / (M * WD) * e * (WD * np.cos(WD * t) - SIGMA * np.sin(WD * t))
+    assert_allclose(r.displacement_m[0], x, rtol=0, atol=1e-10 * f / K)
+    assert_allclose(r.velocity_m_per_s[0], v, rtol=0, atol=1e-9 * np.max(np.abs(v)))
+    assert_allclose(r.acceleration_m_per_s2[0], a, rtol=0, atol=1e-9 * f / M)
+    assert_allclose(r.acceleration_ivp_m_per_s2[0], a, rtol=0, atol=1e-6 * f / M)
+    m = r.metrics[0]
+    assert_allclose(m.peak_acceleration_m_per_s2, f / M)
+    assert m.time_of_peak_s == 0.0
+    # the 2 % band of the peak f/M is reached when the envelope of a(t) has decayed to 2 %: close to
+    # ln(1/0.02)/sigma (the envelope of a is (f/M) (wn/wd) e^{-sigma t}); the exact time lies just below it.
+    envelope_time = np.log(WN / WD / 0.02) / SIGMA
+    assert envelope_time - 2 * np.pi / WD < m.settling_time_s <= envelope_time
+
+
+def test_one_dof_impulse_closed_form() -> None:
+    impulse = 0.4
+    r = time_response(one_dof(M, C, K), "impulse", amplitude=impulse, duration_s=1.0, sample_rate_hz=4000.0)
+    t = r.time_s
+    x = impulse / (M * WD) * np.exp(-SIGMA * t) * np.sin(WD * t)
+    assert_allclose(r.displacement_m[0], x, rtol=0, atol=1e-10 * np.max(np.abs(x)))
+    assert r.input_unit == "N s"
+    assert_allclose(r.velocity_m_per_s[0, 0], impulse / M)
+
+
+@pytest.mark.parametrize("params", [PAPER_4DOF, PAPER_5DOF_ISOLATOR], ids=lambda p: p.name)
+def test_solvers_agree_on_step(params: object) -> None:
+    r = time_response(params, "step", amplitude=5.0, duration_s=0.5)  # type: ignore[arg-type]
+    assert r.solver_max_difference < 1e-6
+    for m in r.metrics:  # stricter: relative to each segment's own peak
+        assert m.solver_max_difference_m_per_s2 < 1e-6 * m.peak_acceleration_m_per_s2
+    assert_allclose(r.acceleration_ivp_m_per_s2, r.acceleration_m_per_s2, rtol=0,
+                    atol=1e-6 * np.max(np.abs(r.acceleration_m_per_s2)))
+    assert r.solver.ivp_method == "LSODA" and r.solver.ivp_rtol <= 1e-10
+    # static deflection K^-1 b F reached at the end; final accelerations ~ 0
+    assert_allclose(r.displacement_m[:, -1], static_deflection(params, 5.0), rtol=1e-3)  # type: ignore[arg-type]
+
+
+def test_settling_time_definition() -> None:
+    t = np.linspace(0, 10, 100_001)
+    y = np.exp(-t)
+    expected = -np.log(0.02 + y[-1])
+    assert_allclose(settling_time(t, y), expected, atol=1e-6)
+    assert settling_time(t, np.ones_like(t)) == 0.0
+
+
+def test_sine_steady_state_matches_frf() -> None:
+    p = PAPER_5DOF_ISOLATOR
+    f0, fs, dur = 40.0, 10_000.0, 1.6
+    r = time_response(p, "sine", amplitude=2.0, frequency_hz=f0, duration_s=dur, sample_rate_hz=fs)
+    # analytic sine for the integrator, first-order hold for the discretisation: bounded by (2 pi f / fs)^2
+    assert r.solver_max_difference < (2 * np.pi * f0 / fs) ** 2
+    t = r.time_s
+    sel = t >= dur - 0.5  # 20 periods, transients (slowest 19 1/s) decayed by e^-21
+    basis = np.column_stack([np.sin(2 * np.pi * f0 * t[sel]), np.cos(2 * np.pi * f0 * t[sel])])
+    frf = frequency_response(p, [f0]).accelerance_m_per_s2_per_n[:, 0]
+    expected = frf * (-2j)  # input 2 sin(wt) = Re(-2i e^{iwt})
+    for acc, rtol in ((r.acceleration_ivp_m_per_s2, 1e-6), (r.acceleration_m_per_s2, (2 * np.pi * f0 / fs) ** 2)):
+        coef, *_ = np.linalg.lstsq(basis, acc[:, sel].T, rcond=None)
+        measured = coef[1] - 1j * coef[0]  # a = s sin + c cos = Re((c - i s) e^{iwt})
+        # integrator: analytic sine, exact up to its tolerance; discretisation: first-order hold of the samples
+        assert_allclose(measured, expected, rtol=rtol)
+
+
+def test_motion_equals_force_for_the_driven_chain() -> None:
+    # Drive the 5-DOF chain by a smooth force, record the handle acceleration, replay it as handle motion:
+    # masses 1..n-1 must move the same (the force case's row n is replaced by the prescribed a_n).
+    p = PAPER_5DOF_ISOLATOR
+    fs = 50_000.0
+    t = np.arange(int(0.2 * fs) + 1) / fs
+    force = np.sin(np.pi * t / 0.2) ** 2 * np.sin(2 * np.pi * 30 * t)
+    rf = time_response(p, "signal", signal=force, sample_rate_hz=fs)
+    rm = time_response(p, "signal", signal=rf.acceleration_m_per_s2[-1], sample_rate_hz=fs, excitation="motion")
+    peak = np.max(np.abs(rf.acceleration_m_per_s2[:-1]))
+    assert_allclose(rm.acceleration_m_per_s2[:-1], rf.acceleration_m_per_s2[:-1], rtol=0, atol=2e-3 * peak)
+    assert rm.input_unit == "m/s^2"
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"kind": "chirp"}, "not one of"),
+        ({"kind": "sine"}, "frequency_hz"),
+        ({"kind": "sine", "frequency_hz": 15_000.0}, "Nyquist"),
+        ({"kind": "step", "duration_s": -1.0}, "duration_s"),
+        ({"kind": "step", "excitation": "shake"}, "excitation"),
+        ({"kind": "signal", "signal": np.array([0.0, np.nan, 1.0])}, r"signal\[1\]"),
+    ],
+)
+def test_bad_inputs(kwargs: dict, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        time_response(PAPER_4DOF, **kwargs)
+
+
+def test_sweep_runs_and_solvers_agree() -> None:
+    r = time_response(PAPER_4DOF, "sweep", start_hz=5.0, end_hz=500.0, duration_s=0.3, sample_rate_hz=20_000.0)
+    # analytic input for the integrator, first-order hold for the discretisation: (2 pi 500 / 20000)^2 = 2.5e-2
+    assert r.solver_max_difference < (2 * np.pi * 500 / 20_000) ** 2
+    assert_allclose(np.max(np.abs(r.input)), 1.0, rtol=1e-3)
