@@ -15,6 +15,7 @@ from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from havlab import __version__
+from havlab.store.db import begin_write
 from havlab.store.tables import AnalysisCacheRow
 
 #: Bump to invalidate every cached result after a change in how results are computed or shaped.
@@ -43,6 +44,7 @@ def put(session: Session, key: str, result: Any, *, kind: str, recording_id: int
     A concurrent put of the same key is harmless (same inputs, same result): the first one wins.
     """
     json.dumps(result, allow_nan=False)  # refuse what the JSON column could not store portably
+    begin_write(session)
     session.add(AnalysisCacheRow(key=key, recording_id=recording_id, kind=kind, result=result))
     try:
         session.commit()
@@ -52,6 +54,7 @@ def put(session: Session, key: str, result: Any, *, kind: str, recording_id: int
 
 def clear(session: Session, *, recording_id: int | None = None) -> int:
     """Drop cached entries (of one recording, or all); returns how many; commits."""
+    begin_write(session)
     stmt = delete(AnalysisCacheRow)
     if recording_id is not None:
         stmt = stmt.where(AnalysisCacheRow.recording_id == recording_id)

@@ -97,6 +97,17 @@ class Database:
         self.engine.dispose()
 
 
+def begin_write(session: Session) -> None:
+    """Make the next statements of `session` run in a write transaction (SQLite: BEGIN IMMEDIATE).
+
+    Commits what the session has open (a GET handler's read snapshot) first; use it before writing from a
+    read session, e.g. to store a cache entry, so SQLite writers queue instead of failing as "locked".
+    """
+    if session.in_transaction():
+        session.commit()
+    session.connection(execution_options={"havlab_write": True})
+
+
 def alembic_config(url: str | None = None) -> Any:
     """The Alembic Config of the repository's `migrations/` (alembic.ini at the root)."""
     from alembic.config import Config

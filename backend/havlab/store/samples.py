@@ -267,7 +267,7 @@ def _minmax_window(
     lo = np.fmin.reduce(mins.reshape(-1, k), axis=1)
     hi = np.fmax.reduce(maxs.reshape(-1, k), axis=1)
     starts = (b0 + np.arange(lo.size) * k) * bs
-    stops = np.minimum(starts + k * bs, n_samples)
+    stops = np.minimum(np.minimum(starts + k * bs, b1 * bs), n_samples)
     centre = (starts + stops - 1) / 2 / fs
     times = np.repeat(centre, 2)
     values = np.column_stack([lo, hi]).ravel()
