@@ -29,7 +29,7 @@ from havlab.signals.spectra import (
 from havlab.signals.weighting import WeightingError, WhFilter
 
 ACCELERATION_UNIT = "m/s^2"
-DEFAULT_CHUNK_SAMPLES = 1 << 20
+DEFAULT_CHUNK_SAMPLES = 1 << 18  # samples per channel and chunk (2 MB of float64)
 _WELCH_BATCH_ELEMENTS = 1 << 21  # samples per FFT batch (all channels): bounds the Welch working memory
 
 

@@ -107,14 +107,21 @@ class SignalStats:
         sq = x * x
         self.n += x.shape[1]
         self._sum_sq += sq.sum(axis=1)
-        self._peak = np.maximum(self._peak, np.abs(x).max(axis=1))
+        self._peak = np.maximum(self._peak, np.maximum(x.max(axis=1), -x.min(axis=1)))
+        tail = sq[:, max(0, sq.shape[1] - (self.n_window - 1)) :]
         buf = np.concatenate([self._tail_sq, sq], axis=1)
-        if buf.shape[1] >= self.n_window:
-            c = np.cumsum(buf, axis=1)
-            c = np.concatenate([np.zeros((self.n_channels, 1)), c], axis=1)
-            ms = (c[:, self.n_window :] - c[:, : -self.n_window]) / self.n_window
-            self._mtvv = np.maximum(self._mtvv, np.sqrt(np.maximum(ms.max(axis=1), 0.0)))
-        self._tail_sq = buf[:, -(self.n_window - 1) :] if self.n_window > 1 else buf[:, :0]
+        del sq
+        n_win = self.n_window
+        if buf.shape[1] >= n_win:
+            np.cumsum(buf, axis=1, out=buf)  # in place: buf[k] = sum of squares 0..k
+            best = buf[:, n_win - 1].copy()  # the first full window
+            if buf.shape[1] > n_win:
+                best = np.maximum(best, (buf[:, n_win:] - buf[:, :-n_win]).max(axis=1))
+            self._mtvv = np.maximum(self._mtvv, np.sqrt(np.maximum(best, 0.0) / n_win))
+            keep = np.concatenate([self._tail_sq, tail], axis=1)
+            self._tail_sq = keep[:, keep.shape[1] - (n_win - 1) :]
+        else:
+            self._tail_sq = buf
 
     def result(self) -> AmplitudeStats:
         if self.n == 0:
