@@ -41,7 +41,7 @@ CHANNEL_NAME = "handle z"
 PAPER_MATERIAL_NAME = "Paper isolator (Table 1)"
 #: A second, stiffer and less damped isolator, created for the second ride and removed with the examples.
 SYNTHETIC_MATERIAL = {
-    "name": "Synthetic isolator B (example, not measured)",
+    "name": "Isolator B (synthetic example)",
     "thickness_mm": 2.0,
     "mass_kg": 0.0149,
     "stiffness_n_per_m": 4 * 5269.0,
@@ -106,16 +106,14 @@ def isolator_signal(
 ) -> np.ndarray:
     """The bare handle ride seen at the fingers through the isolator of `params` (5-DOF chain) [m/s^2].
 
-    Linear filtering by T_4(f) = X_4 / X_5 in the frequency domain. To avoid circular wrap-around the signal is
-    mirrored in front (one second, even extension) before the FFT and that part is dropped afterwards; then
-    independent Gaussian noise of `noise_fraction` x the output RMS is added.
+    Linear filtering by T_4(f) = X_4 / X_5 in the frequency domain (rfft -> multiply -> irfft): the ride is taken
+    as one period of a periodic signal, so the output is the steady-state response without a start-up transient
+    (for a stationary road signal the end of the ride is as good a "past" as any). Then independent Gaussian
+    noise of `noise_fraction` x the output RMS is added.
     """
     x = np.asarray(bare_m_per_s2, dtype=float)
-    pad = min(x.size - 1, int(sample_rate_hz))
-    ext = np.concatenate([x[pad:0:-1], x])
-    spectrum = np.fft.rfft(ext)
-    f = np.fft.rfftfreq(ext.size, d=1.0 / sample_rate_hz)
-    y = np.fft.irfft(spectrum * fingers_transmissibility(params, f), n=ext.size)[pad:]
+    f = np.fft.rfftfreq(x.size, d=1.0 / sample_rate_hz)
+    y = np.fft.irfft(np.fft.rfft(x) * fingers_transmissibility(params, f), n=x.size)
     if noise_fraction > 0:
         rng = np.random.default_rng(seed)
         y = y + noise_fraction * math.sqrt(float(np.mean(y * y))) * rng.standard_normal(y.size)
@@ -146,9 +144,11 @@ def example_rides(
         f"Road-like bare-handle acceleration scaled to the paper's bare RMS {PAPER_BARE_RMS_M_PER_S2} m/s^2"
     )
     rides = [ExampleRide(f"{NAME_PREFIX}bare handle", None, bare, common + ".")]
-    for i, (material_name, props) in enumerate(
-        ((PAPER_MATERIAL_NAME, paper_isolator), (SYNTHETIC_MATERIAL["name"], SYNTHETIC_MATERIAL))
-    ):
+    isolators = (
+        ("paper isolator", PAPER_MATERIAL_NAME, paper_isolator),
+        ("isolator B", SYNTHETIC_MATERIAL["name"], SYNTHETIC_MATERIAL),
+    )
+    for i, (label, material_name, props) in enumerate(isolators):
         chain = with_isolator(
             PAPER_4DOF,
             mass_kg=float(props["mass_kg"]),
@@ -161,7 +161,7 @@ def example_rides(
             f"m5 = {props['mass_kg']} kg, k5 = {props['stiffness_n_per_m']} N/m, c5 = {props['damping_ns_per_m']} "
             f"N s/m, plus {SENSOR_NOISE_FRACTION:.0%} sensor noise."
         )
-        rides.append(ExampleRide(f"{NAME_PREFIX}{material_name}", material_name, samples, notes))
+        rides.append(ExampleRide(f"{NAME_PREFIX}{label}", material_name, samples, notes))
     return tuple(rides)
 
 
@@ -170,7 +170,7 @@ def write_csv(path: Path, samples_m_per_s2: np.ndarray, sample_rate_hz: float) -
     t = np.arange(samples_m_per_s2.size) / sample_rate_hz
     with path.open("w", encoding="utf-8") as fh:
         fh.write(f"time_s,{CHANNEL_NAME} [m/s^2]\n")
-        np.savetxt(fh, np.column_stack([t, samples_m_per_s2]), delimiter=",", fmt=("%.9f", "%.7e"))
+        np.savetxt(fh, np.column_stack([t, samples_m_per_s2]), delimiter=",", fmt=("%.9f", "%.9g"))
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ const MAX_POINTS = 4000;
 export function samplesSeries(ans) {
   const t = ans.time_s || ans.t_s || ans.times_s || ans.t || ans.x || [];
   const y = ans.values || ans.samples || ans.y || ans.value || [];
-  return { t, y, unit: ans.unit || "m/s^2", decimated: ans.decimated ?? ans.is_decimated ?? (ans.n_source_samples ? ans.n_source_samples > t.length : null), method: ans.method || ans.decimation || null };
+  return { t, y, unit: ans.unit || "m/s^2", decimated: ans.mode ? ans.mode !== "raw" : Boolean(ans.n_samples_covered && ans.n_samples_covered > t.length), mode: ans.mode || null, covered: ans.n_samples_covered ?? null };
 }
 
 function metaList(rec, materialsById) {
@@ -80,7 +80,9 @@ function timePlot(recId, channelIndex, channel, rec) {
       await block.update(fig);
       const ms = Math.round(performance.now() - t0);
       const full = rec.n_samples ? Number(rec.n_samples).toLocaleString("en-US") : "?";
-      status.textContent = `${s.t.length.toLocaleString("en-US")} points shown of ${full} samples${s.decimated ? " (min–max decimated; zoom in for the detail)" : " (full resolution)"} · ${ms} ms`;
+      const covered = s.covered !== null ? Number(s.covered).toLocaleString("en-US") : full;
+      const how = s.decimated ? ` (${s.mode === "lttb" ? "MinMaxLTTB" : "min–max"} decimated; zoom in for the detail)` : " (every sample)";
+      status.textContent = `${s.t.length.toLocaleString("en-US")} points for ${covered} of ${full} samples${how} · ${ms} ms`;
     } catch (err) {
       if (my !== requestNo) return;
       status.textContent = "";

@@ -64,9 +64,10 @@ function uploadPanel(materials, onUploaded) {
   const cancel = h("button", { type: "button", class: "btn hidden", text: "Cancel upload" });
 
   const form = h("form", { class: "upload-form", novalidate: true, "aria-label": "Upload a recording" },
-    fileLabel, fileInput, drop,
-    h("div", { class: "form-grid" }, fields.name, fields.material_id, sensRow, fields.axis, fields.sample_rate_hz, fields.vehicle_or_tool, fields.speed_kmh, fields.surface, fields.operator, fields.notes),
-    fields.file, progressRow, general, h("div", { class: "form-actions" }, submit, cancel));
+    h("div", { class: "upload-layout" },
+      h("div", { class: "upload-drop" }, fileLabel, fileInput, drop, progressRow, general, h("div", { class: "form-actions" }, submit, cancel)),
+      h("div", { class: "form-grid" }, fields.name, fields.material_id, sensRow, fields.axis, fields.sample_rate_hz, fields.vehicle_or_tool, fields.speed_kmh, fields.surface, fields.operator, fields.notes)),
+    fields.file);
 
   function choose(f) {
     file = f || null;
@@ -181,7 +182,7 @@ async function render(root, ctx) {
       h("p", { class: "lead", text: "Handle vibration rides from the NI 9234 / LabVIEW chain or any accelerometer export. Upload one ride per material, bare handle included, then open a recording for its ISO 5349-1 metrics and spectra." })));
   const uploadSlot = h("section", { class: "panel", "aria-labelledby": "upload-title" }, h("h2", { id: "upload-title", text: "Upload a recording" }), loading());
   const listSlot = h("section", { class: "panel", "aria-labelledby": "list-title" }, loading("Loading recordings…"));
-  append(root, head, h("div", { class: "grid-side" }, uploadSlot, listSlot));
+  append(root, head, uploadSlot, listSlot);
 
   let materials = [];
   try {
