@@ -22,7 +22,7 @@ from typing import BinaryIO
 import numpy as np
 import pandas as pd
 
-from havlab.io.detect import HEAD_BYTES, decode_head, sniff_bytes
+from havlab.io.detect import HEAD_BYTES, sniff
 from havlab.io.errors import RecordingError
 from havlab.io.recording import Recording
 from havlab.io.timebase import printed_resolution, rate_from_time, resample_uniform
@@ -75,10 +75,9 @@ def parse_csv(stream: BinaryIO, *, name: str = "<stream>", sample_rate_hz: float
         raise RecordingError(f"sample_rate_hz must be a positive number of Hz, not {sample_rate_hz}", file=name)
     start = stream.tell()
     head = stream.read(HEAD_BYTES)
-    fmt = sniff_bytes(head, file=name)
+    fmt, text, encoding = sniff(head, file=name)
     if fmt != "csv":
         raise RecordingError(f"this is a {fmt.upper()} file, not a delimited-text table", file=name)
-    text, encoding = decode_head(head, file=name)
     at_eof = len(head) < HEAD_BYTES
     lines = text.split("\n")
     if not at_eof:

@@ -7,6 +7,7 @@ from pathlib import Path
 from havlab.io.errors import RecordingError
 
 HEAD_BYTES = 1 << 20  # the sniffed start of a text file; a first line longer than this is refused
+_CONTROL = bytes(b for b in range(32) if b not in b"\t\r\n\f\v")
 
 _MAGIC: tuple[tuple[bytes, str], ...] = (
     (b"PK\x03\x04", "a ZIP archive"), (b"PK\x05\x06", "an empty ZIP archive"), (b"\x1f\x8b", "a gzip archive"),
@@ -19,18 +20,23 @@ _MAGIC: tuple[tuple[bytes, str], ...] = (
 
 def sniff_bytes(head: bytes, *, file: str | None) -> str:
     """"tdms", "lvm" or "csv" from the first bytes of a file; RecordingError for archives and binary data."""
+    return sniff(head, file=file)[0]
+
+
+def sniff(head: bytes, *, file: str | None) -> tuple[str, str, str]:
+    """(format, decoded text, encoding) of the first bytes of a file (text "" for TDMS)."""
     if head.startswith(b"TDSm"):
-        return "tdms"
+        return "tdms", "", ""
     for magic, what in _MAGIC:
         if head.startswith(magic):
             hint = " (unpack it first)" if "archive" in what else ""
             raise RecordingError(f"this is {what}, not a recording{hint}; HAVlab reads CSV, LVM and TDMS", file=file)
-    text = decode_head(head, file=file)[0]
+    text, encoding = decode_head(head, file=file)
     if not text.strip():
         raise RecordingError("the file is empty", file=file)
     if text.lstrip("\ufeff \t\r\n").startswith("LabVIEW Measurement"):
-        return "lvm"
-    return "csv"
+        return "lvm", text, encoding
+    return "csv", text, encoding
 
 
 def decode_head(head: bytes, *, file: str | None) -> tuple[str, str]:
@@ -46,7 +52,8 @@ def decode_head(head: bytes, *, file: str | None) -> tuple[str, str]:
             text = head[: exc.start].decode("utf-8")
         else:
             text, encoding = head.decode("latin-1"), "latin-1"
-    control = sum(1 for ch in text[:65536] if ord(ch) < 32 and ch not in "\t\r\n\f\v")
+    block = head[:65536]
+    control = len(block) - len(block.translate(None, _CONTROL))
     if control > 0:
         raise RecordingError(f"the file is binary ({control} control bytes in its first block), not a text table, "
                              "LVM or TDMS file", file=file)

@@ -136,12 +136,22 @@ def parse_lvm(stream: BinaryIO, *, name: str = "<stream>", sample_rate_hz: float
         raise RecordingError(f"X_Columns must be No, One or Multi, not {meta['X_Columns']!r}", file=name,
                              line=header_raw["X_Columns"][1])
 
-    segments = _segments(stream, lines, sep, x_columns, name)
+    # Fast path: assume one segment whose rows run to the end of the file and parse them in one pass with the
+    # X columns typed as numbers; a later segment header (text in the X column) or any parse problem sends us
+    # to the general path, which scans for every segment's extent first (and reports errors precisely).
+    pos, line = stream.tell(), lines.line
+    segments = _segments(stream, lines, sep, x_columns, name, scan=False)
     if not segments:
         raise RecordingError("the file has a header but no data segment", file=name, line=lines.line)
+    try:
+        _read_segment(stream, segments[0], sep, decimal, x_columns, name, fast=True)
+    except _FallbackError:
+        stream.seek(pos)
+        lines.line = line
+        segments = _segments(stream, lines, sep, x_columns, name, scan=True)
+        for seg in segments:
+            _read_segment(stream, seg, sep, decimal, x_columns, name)
     notes: list[str] = []
-    for seg in segments:
-        _read_segment(stream, seg, sep, decimal, x_columns, name)
     raw, excluded = _combine(segments, decimal, sep, sample_rate_hz, name, notes)
     meta["segments"] = str(len(segments))
     meta.update(excluded)
@@ -165,7 +175,12 @@ def _check_separator(first: str, header: dict[str, tuple[str, int]], sep: str, s
                              f"{actual}", file=name, line=header.get("Separator", ("", None))[1])
 
 
-def _segments(stream: BinaryIO, lines: _Lines, sep: str, x_columns: str, name: str) -> list[_Segment]:
+class _FallbackError(Exception):
+    """The one-pass fast path does not apply (more segments, or a row to report precisely)."""
+
+
+def _segments(stream: BinaryIO, lines: _Lines, sep: str, x_columns: str, name: str, *, scan: bool
+              ) -> list[_Segment]:
     segs: list[_Segment] = []
     counted = True  # whether lines.line is the true file line number
     while True:
@@ -198,7 +213,7 @@ def _segments(stream: BinaryIO, lines: _Lines, sep: str, x_columns: str, name: s
             stream.seek(pos)
             lines.line -= 1 if heading is not None else 0
         data_start = stream.tell()
-        marker = _find(stream, data_start, MARKER)
+        marker = _find(stream, data_start, MARKER) if scan else None
         if marker is None:
             stream.seek(0, io.SEEK_END)
             data_end = stream.tell()
@@ -292,19 +307,28 @@ def _layout(seg: _Segment, x_columns: str, name: str) -> tuple[list[str], list[i
     return names, idx, width
 
 
-def _read_segment(stream: BinaryIO, seg: _Segment, sep: str, decimal: str, x_columns: str, name: str) -> None:
+def _read_segment(stream: BinaryIO, seg: _Segment, sep: str, decimal: str, x_columns: str, name: str, *,
+                  fast: bool = False) -> None:
     names, idx, width = _layout(seg, x_columns, name)
     if seg.names and len(seg.names) > 1 and len(seg.names) < len(idx) + 1:
         raise RecordingError(f"the X_Value heading row has {len(seg.names)} fields for {len(idx)} channels; is "
                              "the Separator declaration right?", file=name,
                              line=None if seg.data_line is None else seg.data_line - 1)
     cols = [f"c{i}" for i in range(width)]
-    handle = io.BufferedReader(_Window(stream, seg.data_start, seg.data_end), 1 << 20)
+    numeric = cols[:-1] if fast else [cols[i] for i in idx]  # fast: X columns too, so header text fails
+    fallback_on: tuple[type[Exception], ...] = (ValueError, TypeError) if fast else ()
+    if fast:
+        stream.seek(seg.data_start)
+        handle: BinaryIO = stream
+    else:
+        handle = io.BufferedReader(_Window(stream, seg.data_start, seg.data_end), 1 << 20)
     try:
         # all fields named (no usecols): rows may omit the trailing Comment field, which pandas then fills
         df = pd.read_csv(handle, sep=sep, decimal=decimal, engine="c", header=None, names=cols,
-                         dtype=dict.fromkeys((cols[i] for i in idx), np.float64),
-                         skip_blank_lines=False, index_col=False, encoding="latin-1")
+                         dtype=dict.fromkeys(numeric, np.float64), skip_blank_lines=False, index_col=False,
+                         encoding="latin-1")
+    except fallback_on:
+        raise _FallbackError from None
     except pd.errors.EmptyDataError:
         df = pd.DataFrame({cols[i]: np.empty(0) for i in idx})
     except pd.errors.ParserError as exc:
@@ -325,6 +349,8 @@ def _read_segment(stream: BinaryIO, seg: _Segment, sep: str, decimal: str, x_col
         valid = np.flatnonzero(finite)
         length = int(valid[-1]) + 1 if valid.size else 0
         holes = np.flatnonzero(~finite[:length])
+        if holes.size and fast:
+            raise _FallbackError
         if holes.size:
             line = _line_of(stream, seg.data_start) + int(holes[0])
             raise RecordingError("an empty cell or NaN/Inf inside the channel's samples", file=name, line=line,
