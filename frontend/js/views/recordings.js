@@ -36,9 +36,10 @@ function uploadPanel(materials, onUploaded) {
   const sensRow = field("Sensor sensitivity", sensInput, { hint: "only for channels recorded in V or mV" });
   sensRow.querySelector(".input-plain").append(sensUnit);
   sensRow.querySelector(".input-plain").classList.add("input-pair");
+  sensRow.classList.add("span-2");
   fields.sensitivity_mv_per_g = sensRow;
   fields.sensitivity_mv_per_m_per_s2 = sensRow;
-  const axisSelect = select([{ value: "", label: "as in the file / unknown" }, "x", "y", "z"], "", { name: "axis" });
+  const axisSelect = select([{ value: "", label: "from the file" }, "x", "y", "z"], "", { name: "axis" });
   fields.axis = field("Axis", axisSelect);
   const rateInput = h("input", { type: "text", inputmode: "decimal", name: "sample_rate_hz", placeholder: "from the file" });
   fields.sample_rate_hz = field("Sample rate", rateInput, { unit: "Hz", hint: "only for files without a time column" });
@@ -228,7 +229,7 @@ async function render(root, ctx) {
       else if (materialFilter.value) recs = recs.filter((r) => String(r.material_id) === String(materialFilter.value));
       const headRow = h("div", { class: "panel-head" }, h("h2", { id: "list-title", text: "Stored recordings" }), h("span", { class: "spacer" }), h("label", { for: "filter-material", class: "muted", text: "Material " }), materialFilter);
       if (!recs.length && !materialFilter.value) {
-        replace(listSlot, headRow, empty("No recordings yet", "Upload a ride on the left, or create the synthetic example set from the banner above."));
+        replace(listSlot, headRow, empty("No recordings yet", "Upload a ride above, or create the synthetic example set from the banner above."));
         return;
       }
       const table = dataTable(columns, recs, {

@@ -1,0 +1,154 @@
+"""Browser tests: a real `havlab serve` on a free port over a throw-away SQLite file, driven by Debian's Chromium
+through Playwright (never `playwright install`). Skips with a reason when Chromium is absent.
+
+Fixtures: `server` (base URL), `browser` (session), `page` (a fresh 1280x800 page that records console errors,
+page errors and JavaScript dialogs in `page.problems`), `api_call` (JSON requests to the server for set-up),
+`screenshot(page, name)` (full-page PNG under artifacts/screenshots/).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import time
+import urllib.error
+import urllib.request
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
+ROOT = Path(__file__).resolve().parents[2]
+SCREENSHOTS = ROOT / "artifacts" / "screenshots"
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    for item in items:
+        if "tests/browser" in str(item.fspath):
+            item.add_marker(pytest.mark.browser)
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _havlab_command(port: int) -> list[str]:
+    exe = Path(sys.executable).with_name("havlab")
+    if exe.exists():
+        probe = subprocess.run([str(exe), "serve", "--help"], capture_output=True, text=True, timeout=60)
+        if probe.returncode == 0:
+            return [str(exe), "serve", "--host", "127.0.0.1", "--port", str(port)]
+    # `havlab serve` not available (yet): the same app through uvicorn's factory mode.
+    return [sys.executable, "-m", "uvicorn", "--factory", "havlab.api.app:create_app", "--host", "127.0.0.1",
+            "--port", str(port)]
+
+
+@pytest.fixture(scope="session")
+def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
+    """Base URL of a live server with a fresh database (shared by the browser tests of the session)."""
+    if not (Path(CHROMIUM).exists() and shutil.which(CHROMIUM)):
+        pytest.skip(f"Chromium not found at {CHROMIUM} (apt-get install chromium; scripts/test does it)")
+    tmp = tmp_path_factory.mktemp("browser-server")
+    port = _free_port()
+    env = {k: v for k, v in os.environ.items() if not k.startswith("HAVLAB_")}
+    env.update(HAVLAB_DATABASE_URL=f"sqlite:///{tmp / 'havlab.db'}", HAVLAB_DATA_DIR=str(tmp / "data"))
+    log = (tmp / "server.log").open("w")
+    proc = subprocess.Popen(_havlab_command(port), cwd=tmp, env=env, stdout=log, stderr=subprocess.STDOUT)
+    base = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + 60
+        while True:
+            try:
+                with urllib.request.urlopen(f"{base}/api/health", timeout=2) as r:
+                    if r.status == 200:
+                        break
+            except (urllib.error.URLError, ConnectionError, TimeoutError):
+                pass
+            if proc.poll() is not None or time.monotonic() > deadline:
+                log.flush()
+                raise RuntimeError(f"havlab serve did not start:\n{(tmp / 'server.log').read_text()[-4000:]}")
+            time.sleep(0.2)
+        yield base
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(timeout=5)
+        log.close()
+
+
+@pytest.fixture(scope="session")
+def api_call(server: str) -> Callable[..., Any]:
+    """api_call(method, path, body=None) -> parsed JSON (None for 204); raises on HTTP errors."""
+
+    def call(method: str, path: str, body: Any = None) -> Any:
+        data = None if body is None else json.dumps(body).encode()
+        req = urllib.request.Request(f"{server}{path}", data=data, method=method,
+                                     headers={"Content-Type": "application/json", "Accept": "application/json"})
+        with urllib.request.urlopen(req, timeout=120) as r:
+            raw = r.read()
+        return json.loads(raw) if raw else None
+
+    return call
+
+
+@pytest.fixture(scope="session")
+def browser(server: str) -> Iterator[Any]:
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        yield b
+        b.close()
+
+
+@pytest.fixture
+def page(browser: Any, server: str) -> Iterator[Any]:
+    """A 1280x800 page; `page.problems` collects console errors, uncaught errors and dialogs (alert/confirm)."""
+    context = browser.new_context(viewport={"width": 1280, "height": 800}, base_url=server, accept_downloads=True)
+    pg = context.new_page()
+    problems: list[str] = []
+    pg.on("console", lambda m: problems.append(f"console {m.type}: {m.text}") if m.type == "error" else None)
+    pg.on("pageerror", lambda e: problems.append(f"page error: {e}"))
+
+    def on_dialog(d: Any) -> None:
+        problems.append(f"dialog {d.type}: {d.message}")
+        d.dismiss()
+
+    pg.on("dialog", on_dialog)
+    pg.problems = problems
+    pg.set_default_timeout(30_000)
+    yield pg
+    context.close()
+
+
+@pytest.fixture
+def screenshot() -> Callable[[Any, str], Path]:
+    SCREENSHOTS.mkdir(parents=True, exist_ok=True)
+
+    def shot(pg: Any, name: str) -> Path:
+        path = SCREENSHOTS / f"{name}.png"
+        pg.wait_for_timeout(300)  # let Plotly finish its transition
+        pg.screenshot(path=str(path), full_page=True)
+        return path
+
+    return shot

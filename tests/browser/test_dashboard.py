@@ -1,0 +1,227 @@
+"""The dashboard in a real browser against a live server: first run, examples, upload of a real LVM file with its
+metrics, both models, a comparison's reduction, user text never run as HTML, no console errors, screenshots.
+
+The tests share one server (session fixture) and run in file order: first run needs the empty database.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from havlab.biodynamics import PAPER_4DOF, PAPER_ISOLATOR, with_isolator
+from havlab.services import examples
+
+XSS = "<img src=x onerror=alert(1)>"
+
+
+def _expect() -> Any:
+    from playwright.sync_api import expect
+
+    return expect
+
+
+def _plot_traces(page: Any, selector: str) -> list[dict[str, Any]]:
+    """Name and point count of every trace of the first Plotly figure under `selector`."""
+    return page.evaluate(
+        """(sel) => { const d = document.querySelector(sel + ' .js-plotly-plot');
+             return d && d.data ? d.data.map(t => ({name: t.name || '', n: (t.y || []).length})) : []; }""",
+        selector,
+    )
+
+
+def _no_problems(page: Any) -> None:
+    assert page.problems == [], "\n".join(page.problems)
+
+
+def test_first_run_offers_the_synthetic_examples(page: Any, server: str, screenshot: Any, api_call: Any) -> None:
+    assert api_call("GET", "/api/examples")["total_recordings"] == 0
+    page.goto("/")
+    expect = _expect()
+    banner = page.locator(".banner-first-run")
+    expect(banner).to_contain_text("no recordings yet")
+    expect(banner).to_contain_text("synthetic")
+    screenshot(page, "01-first-run")
+    page.click("#create-examples")
+    # lands on the bare-handle example ride, marked synthetic in the title, the banner and the list
+    expect(page.locator("h1")).to_contain_text("Synthetic ride: bare handle")
+    expect(page.locator("h1 .badge-synthetic")).to_have_text("synthetic")
+    expect(page.locator(".banner-synthetic")).to_contain_text("3 synthetic example recordings")
+    page.goto("/#/recordings")
+    expect(page.locator("tr.row-synthetic")).to_have_count(3)
+    _no_problems(page)
+
+
+def test_recording_page_metrics_and_zoom(page: Any, api_call: Any, screenshot: Any) -> None:
+    bare = next(r for r in api_call("GET", "/api/recordings")["items"] if r["material_id"] is None)
+    page.goto(f"/#/recording/{bare['id']}?hours=8")
+    expect = _expect()
+    expect(page.locator("#exposure-kpis")).to_contain_text("m/s²")
+    expect(page.locator(".figure-block .plot-status")).to_contain_text("points for 30,720 of 30,720 samples")
+    # zoom the time plot: the dashboard asks the server for the visible window only
+    with page.expect_response(lambda r: "/samples" in r.url and "start_s=" in r.url) as resp:
+        page.evaluate("""() => Plotly.relayout(document.querySelector('.figure-block .js-plotly-plot'),
+                                                {'xaxis.range': [1.0, 1.05]})""")
+    url = resp.value.url
+    assert re.search(r"start_s=1(\.0)?&", url) and "end_s=1.05" in url
+    expect(page.locator(".figure-block .plot-status")).to_contain_text("points for 256 of 30,720 samples")
+    page.fill("#exposure-hours", "2")
+    expect(page.locator("#exposure-kpis")).to_contain_text("A(8) for 2 h")
+    assert "hours=2" in page.url
+    screenshot(page, "02-recording-synthetic")
+    _no_problems(page)
+
+
+def test_upload_real_lvm_and_see_its_metrics(page: Any, real_data: Path, screenshot: Any) -> None:
+    path = real_data / "lvm" / "lvm_read__long_single_header_multi_ch.lvm"
+    page.goto("/#/recordings")
+    expect = _expect()
+    page.set_input_files("#upload-file", str(path))
+    expect(page.locator(".file-chosen")).to_contain_text("lvm_read__long_single_header_multi_ch.lvm")
+    page.fill("input[name=name]", "Impact test LVM (ladisk)")
+    page.fill("input[name=surface]", "lab bench")
+    page.click("#upload-submit")
+    expect(page.locator("#upload-progress")).to_have_attribute("value", "100")
+    ok = page.locator(".alert-success")
+    expect(ok).to_contain_text("Stored “Impact test LVM (ladisk)”: 3 channel(s), 1,024 Hz")
+    ok.locator("a").click()
+    expect(page.locator("h1")).to_contain_text("Impact test LVM (ladisk)")
+    table = page.locator("#metrics-title ~ div table")
+    expect(table.locator("tbody tr")).to_have_count(3)
+    expect(table).to_contain_text("m_1")
+    rms_cells = table.locator("tbody tr td:nth-child(3)")
+    values = [float(t.replace(",", "")) for t in rms_cells.all_text_contents()]
+    assert all(v > 0 for v in values)
+    expect(page.locator("#exposure-kpis")).to_contain_text("A(8)")
+    screenshot(page, "03-recording-real-lvm")
+    page.set_viewport_size({"width": 390, "height": 800})
+    screenshot(page, "03b-recording-real-lvm-narrow")
+    _no_problems(page)
+
+
+def test_upload_errors_are_shown_in_words(page: Any, tmp_path: Path) -> None:
+    bad = tmp_path / "garbage.csv"
+    bad.write_bytes(b"this is,not\na,recording\n")
+    page.goto("/#/recordings")
+    expect = _expect()
+    page.set_input_files("#upload-file", str(bad))
+    page.click("#upload-submit")
+    err = page.locator(".upload-form .alert-error")
+    expect(err).to_contain_text("The recording was not stored")
+    assert "garbage.csv" in err.text_content() or "line" in err.text_content()
+    # the 422 is logged by Chromium as a failed resource load; nothing else may appear
+    assert all("status of 422" in p for p in page.problems), page.problems
+
+
+def test_both_models_show_both_curves(page: Any, screenshot: Any) -> None:
+    page.goto("/#/models?model=both&seg=fingers")
+    expect = _expect()
+    expect(page.locator("#time-title")).to_be_visible()
+    page.wait_for_function("document.querySelector('#model-results .js-plotly-plot') !== null")
+    traces = _plot_traces(page, "#model-results")
+    names = [t["name"] for t in traces]
+    assert any(n.startswith("4-DOF") for n in names) and any(n.startswith("5-DOF") for n in names), names
+    assert all(t["n"] > 100 for t in traces)
+    expect(page.locator("#modes-title ~ div table tbody tr").first).not_to_contain_text("No modes")
+    expect(page.locator("#solver-title ~ div table").first).to_contain_text("5-DOF")
+    screenshot(page, "04-models-both")
+    _no_problems(page)
+
+
+def test_model_parameter_validation_inline(page: Any) -> None:
+    page.goto("/#/models?model=4dof")
+    expect = _expect()
+    cell = page.locator(".param-table input").first
+    cell.fill("-3")
+    expect(page.locator(".param-table .field-error").first).to_have_text("must be > 0")
+    page.click("#run-models")
+    expect(page.locator("#model-form .alert-error")).to_contain_text("not valid")
+    _no_problems(page)
+
+
+def test_comparison_shows_the_reduction(page: Any, api_call: Any, screenshot: Any) -> None:
+    recs = api_call("GET", "/api/recordings")["items"]
+    bare = next(r for r in recs if r["is_synthetic"] and r["material_id"] is None)
+    paper = next(r for r in recs if r["is_synthetic"] and r["name"].endswith("paper isolator"))
+    other = next(r for r in recs if r["is_synthetic"] and r["name"].endswith("isolator B"))
+    page.goto(f"/#/compare?baseline={bare['id']}&with={paper['id']},{other['id']}")
+    expect = _expect()
+    table = page.locator("#t3-title ~ div table")
+    expect(table.locator("tbody tr")).to_have_count(3)
+    # independent answer: RMS of the generated signals (float32 storage, so 1e-4 relative is ample)
+    signal = examples.bare_handle_signal()
+    rms_bare = np.sqrt(np.mean(signal**2))
+    iso = examples.isolator_signal(signal, with_isolator(PAPER_4DOF, **PAPER_ISOLATOR), seed=examples.EXAMPLE_SEED + 1)
+    expected = (1 - np.sqrt(np.mean(iso**2)) / rms_bare) * 100
+    row = table.locator("tbody tr", has_text="paper isolator")
+    shown = float(row.locator("td.cell-reduction").text_content())
+    assert_allclose(shown, expected, atol=0.01)  # shown with 4 significant digits
+    expect(table.locator("tbody tr", has_text="bare handle").locator("td.cell-reduction")).to_have_text("(baseline)")
+    page.wait_for_function("document.querySelectorAll('#compare-results .js-plotly-plot').length >= 2")
+    screenshot(page, "05-compare")
+    _no_problems(page)
+
+
+def test_script_payloads_are_shown_as_text(page: Any, api_call: Any, screenshot: Any) -> None:
+    page.goto("/#/materials")
+    expect = _expect()
+    page.click("#new-material")
+    page.fill("form.material-form input[name=name]", XSS)
+    page.fill("form.material-form textarea[name=notes]", "<script>alert('notes')</script>")
+    page.fill("form.material-form input[name=stiffness_n_per_m]", "9000")
+    page.click("form.material-form button[type=submit]")
+    expect(page.locator(".alert-success")).to_contain_text(XSS)
+    cell = page.locator(".material-name", has_text=XSS)
+    expect(cell).to_have_text(XSS)
+    assert page.locator("img[src=x]").count() == 0
+    assert page.locator("#view script").count() == 0
+    # the same name in the other views that list materials
+    for view in ("#/recordings", "#/models", "#/compare"):
+        page.goto(f"/{view}")
+        page.wait_for_timeout(500)
+        assert page.locator("img[src=x]").count() == 0
+    page.goto("/#/materials")
+    expect(page.locator(".material-name", has_text=XSS)).to_be_visible()
+    screenshot(page, "06-materials-xss")
+    assert not [p for p in page.problems if "dialog" in p], page.problems
+    _no_problems(page)
+
+
+def test_material_in_use_explains_the_409(page: Any, api_call: Any) -> None:
+    page.goto("/#/materials")
+    expect = _expect()
+    row = page.locator("tbody tr", has_text="Paper isolator (Table 1)")
+    row.locator("button", has_text="Delete").click()
+    row.locator("button", has_text="Delete").click()
+    warn = page.locator(".alert-warn")
+    expect(warn).to_contain_text("is still in use and was not deleted")
+    expect(warn.locator("a")).to_contain_text(["Synthetic ride: paper isolator"])
+    assert all("status of 409" in p for p in page.problems), page.problems
+
+
+@pytest.mark.parametrize("view", ["recordings", "models", "compare", "materials"])
+def test_every_view_without_console_errors(page: Any, view: str, screenshot: Any) -> None:
+    page.goto(f"/#/{view}")
+    page.wait_for_load_state("networkidle")
+    page.wait_for_timeout(800)
+    assert page.locator("h1").count() == 1
+    screenshot(page, f"10-view-{view}")
+    page.set_viewport_size({"width": 390, "height": 800})
+    page.wait_for_timeout(400)
+    screenshot(page, f"11-view-{view}-narrow")
+    _no_problems(page)
+
+
+def test_removing_the_examples_returns_to_first_run(page: Any, api_call: Any) -> None:
+    page.goto("/#/recordings")
+    expect = _expect()
+    page.click("#remove-examples")
+    expect(page.locator(".banner-synthetic")).to_have_count(0)
+    left = api_call("GET", "/api/recordings")["items"]
+    assert left and not any(r["is_synthetic"] for r in left)  # the uploaded LVM stays
+    _no_problems(page)
