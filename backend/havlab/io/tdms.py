@@ -5,8 +5,9 @@ samples). Its non-empty channels must share one rate (`wf_increment`, snapped to
 rounding) or the file is refused. DAQmx raw data are scaled by nptdms (NI_Scale properties). Units from
 `unit_string`, else `NI_UnitDescription`. `wf_start_time` -> `Recording.start_time` (UTC).
 
-Memory: the file is opened in streaming mode (`TdmsFile.open`) and each channel is read once, straight into
-its float64 array; the file's data never sit in memory twice (only one channel's raw values at a time).
+Memory: the file is opened in streaming mode (`TdmsFile.open`) and read in one pass over its data chunks, each
+chunk written straight into its channel's preallocated float64 array: the file's data never sit in memory
+twice (only one chunk's raw values at a time), and other groups are never loaded.
 """
 
 from __future__ import annotations
@@ -159,11 +160,29 @@ def _read_group(tdms: TdmsFile, group: str | None, shown: str, sample_rate_hz: f
     n = min(lengths.values())
     if len(set(lengths.values())) > 1:
         notes.append(f"channels of group {chosen.name!r} differ in length ({lengths}); all cut to {n} samples")
+    # one pass over the file's data chunks, each written straight into its channel's float64 array
+    out = {c.name: np.empty(len(c), dtype=np.float64) for c in chans}
+    filled = dict.fromkeys(out, 0)
+    for chunk in tdms.data_chunks():
+        if chosen.name not in {g.name for g in chunk.groups()}:
+            continue
+        gchunk = chunk[chosen.name]
+        present = {c.name for c in gchunk.channels()}
+        for cname, arr in out.items():
+            if cname not in present:
+                continue
+            part = gchunk[cname][:]
+            k = filled[cname]
+            m = min(part.size, arr.size - k)
+            arr[k:k + m] = part[:m]
+            filled[cname] = k + m
     raw: list[RawChannel] = []
     start: datetime | None = None
     for c in chans:
-        data = c.read_data(0, n) if n < len(c) else c.read_data()
-        samples = np.asarray(data, dtype=np.float64)
+        samples = out[c.name][:n]
+        if filled[c.name] < n:
+            raise RecordingError(f"the channel holds {filled[c.name]} samples, its metadata announce {len(c)}",
+                                 file=shown, channel=c.name)
         if not np.all(np.isfinite(samples)):
             i = int(np.flatnonzero(~np.isfinite(samples))[0])
             raise RecordingError(f"sample {i} is not a finite number", file=shown, channel=c.name)
