@@ -47,7 +47,7 @@ def _rows_for(mb: float, bytes_per_row: float) -> int:
 
 def make_csv(path: Path, mb: float) -> int:
     """Comma-separated, decimal point, header `time [s],ax [m/s^2],...`; returns the number of rows."""
-    n = _rows_for(mb, 62)
+    n = _rows_for(mb, 51)
     x = _signals(n)
     table = pa.table({"t": np.arange(n) / RATE_HZ, **{c: x[:, k] for k, c in enumerate(CHANNELS)}})
     with path.open("wb") as fh:
@@ -62,7 +62,7 @@ LVM_HEADER_LINES = 23
 
 def make_lvm(path: Path, mb: float) -> int:
     """Tab separated, decimal comma, X_Columns No (each row starts with an empty X field)."""
-    n = _rows_for(mb, 45)
+    n = _rows_for(mb, 39)
     x = _signals(n, 1)
     sep = "\t"
     head = [

@@ -304,9 +304,11 @@ def _locate_bad_value(stream: BinaryIO, kwargs: dict, names: list[str], dtypes: 
 
 
 def _strip_trailing_blank(df: pd.DataFrame) -> int:
-    filled = df.notna().to_numpy().any(axis=1)
-    idx = np.flatnonzero(filled)
-    return int(idx[-1]) + 1 if idx.size else 0
+    """Number of rows without the empty lines at the end of the file (looked at from the end only)."""
+    n = len(df)
+    while n > 0 and df.iloc[n - 1].isna().all():
+        n -= 1
+    return n
 
 
 def _check_finite(df: pd.DataFrame, numeric: list[str], name: str, first_line: int) -> None:

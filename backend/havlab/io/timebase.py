@@ -92,9 +92,8 @@ def rate_from_time(t_s: np.ndarray, *, resolution_s: float, file: str | None, fi
     if check_uniform:
         typical = float(np.median(dt))  # the line named is the one whose step is off, not its neighbours
         tol = JITTER_TOLERANCE * typical + resolution_s
-        dev = np.abs(dt - typical)
-        off = np.flatnonzero(dev > tol)
-        if off.size:
+        if dt.min() < typical - tol or dt.max() > typical + tol:
+            off = np.flatnonzero(np.abs(dt - typical) > tol)
             i = int(off[0])
             raise RecordingError(
                 f"time is not uniformly sampled: step {dt[i] * 1e3:.6g} ms against a median step of "
