@@ -83,8 +83,8 @@ def test_empty_status_then_create_then_idempotent(client) -> None:
     for x in recs:
         assert x["sample_rate_hz"] == 5120.0
         assert x["n_samples"] == 30720
-        assert x["channels"][0]["unit"] == "m/s^2"
-        assert x["channels"][0]["axis"] == "z"
+        assert [c["unit"] for c in x["channels"]] == ["m/s^2"] * 3
+        assert [c["axis"] for c in x["channels"]] == ["x", "y", "z"]
     status = client.get("/api/examples").json()
     assert status["synthetic_recordings"] == 3
     assert status["synthetic_ids"] == [x["id"] for x in recs]
@@ -97,11 +97,13 @@ def test_empty_status_then_create_then_idempotent(client) -> None:
 
 def test_stored_isolator_ride_is_the_filtered_bare_ride(client) -> None:
     recs = client.post("/api/examples").json()["recordings"]
-    bare = examples.bare_handle_signal()
-    expected = examples.isolator_signal(bare, PAPER_5DOF, seed=examples.EXAMPLE_SEED + 1)
-    for rec, ref in ((recs[0], bare), (recs[1], expected)):
-        w = client.get(f"/api/recordings/{rec['id']}/samples", params={"start_s": 1.0, "end_s": 1.2,
-                                                                        "max_points": 20000}).json()
+    bare = examples.bare_handle_axes()
+    assert_allclose(np.sqrt(np.mean(bare**2, axis=-1)), [0.9162 * 0.55, 0.9162 * 0.4, 0.9162], rtol=1e-12)
+    z = 2
+    expected = examples.isolator_signal(bare[z], PAPER_5DOF, seed=examples.EXAMPLE_SEED + 100 + z)
+    for rec, ref in ((recs[0], bare[z]), (recs[1], expected)):
+        w = client.get(f"/api/recordings/{rec['id']}/samples", params={"channel": "accel_z", "start_s": 1.0,
+                                                                        "end_s": 1.2, "max_points": 20000}).json()
         assert w["mode"] == "raw"
         i0 = round(w["times_s"][0] * 5120.0)
         # stored as float32: relative precision ~6e-8

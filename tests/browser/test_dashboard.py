@@ -154,11 +154,12 @@ def test_comparison_shows_the_reduction(page: Any, api_call: Any, screenshot: An
     table = page.locator("#t3-title ~ div table")
     expect(table.locator("tbody tr")).to_have_count(3)
     # independent answer: RMS of the generated signals (float32 storage, so 1e-4 relative is ample)
-    signal = examples.bare_handle_signal()
+    signal = examples.bare_handle_axes()[2]
     rms_bare = np.sqrt(np.mean(signal**2))
-    iso = examples.isolator_signal(signal, with_isolator(PAPER_4DOF, **PAPER_ISOLATOR), seed=examples.EXAMPLE_SEED + 1)
+    chain = with_isolator(PAPER_4DOF, **PAPER_ISOLATOR)
+    iso = examples.isolator_signal(signal, chain, seed=examples.EXAMPLE_SEED + 102)
     expected = (1 - np.sqrt(np.mean(iso**2)) / rms_bare) * 100
-    row = table.locator("tbody tr", has_text="paper isolator")
+    row = table.locator("tbody tr", has_text="paper isolator").filter(has_text="accel_z")
     shown = float(row.locator("td.cell-reduction").text_content())
     assert_allclose(shown, expected, atol=0.01)  # shown with 4 significant digits
     expect(table.locator("tbody tr", has_text="bare handle").locator("td.cell-reduction")).to_have_text("(baseline)")

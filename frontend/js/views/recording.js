@@ -3,11 +3,11 @@
 // ISO 5349-1 metrics with A(8) for a typed daily exposure time, colour-coded against the EU values.
 
 import * as api from "../api.js";
-import { registerView } from "../router.js";
+import { registerView, refresh } from "../router.js";
 import { isSynthetic, refreshBanner } from "../firstrun.js";
 import { figureBlock, lineFigure, purgeAll } from "../plots.js";
 import { materialLabel } from "./recordings.js";
-import { h, replace, append, dataTable, field, fmt, num, duration, dateTime, bytes, loading, errorBox, note, select, syntheticBadge, parseNumber, radioGroup, debounce, exposureClass, exposureWords, unitLabel, EU_EAV_M_PER_S2, EU_ELV_M_PER_S2 } from "../util.js";
+import { h, replace, append, dataTable, field, fmt, num, duration, dateTime, bytes, loading, errorBox, note, select, syntheticBadge, parseNumber, radioGroup, showFieldErrors, debounce, exposureClass, exposureWords, unitLabel, EU_EAV_M_PER_S2, EU_ELV_M_PER_S2 } from "../util.js";
 
 const MAX_POINTS = 4000;
 
@@ -35,6 +35,51 @@ function metaList(rec, materialsById) {
     ["Notes", rec.notes || "–"],
   ];
   return h("dl", { class: "meta-list" }, rows.map(([k, v]) => [h("dt", { text: k }), h("dd", { text: v })]));
+}
+
+function editForm(rec, materials, onSaved, onCancel) {
+  const fields = {};
+  const mk = (key, label, control, opts) => (fields[key] = field(label, control, opts));
+  const name = h("input", { type: "text", name: "name", value: rec.name, maxlength: "300" });
+  const material = select([{ value: "", label: "none (bare handle)" }, ...materials.map((m) => ({ value: m.id, label: m.name }))], rec.material_id || "", { name: "material_id" });
+  const tool = h("input", { type: "text", name: "vehicle_or_tool", value: rec.vehicle_or_tool || "", maxlength: "300" });
+  const speed = h("input", { type: "text", inputmode: "decimal", name: "speed_kmh", value: rec.speed_kmh ?? "" });
+  const surface = h("input", { type: "text", name: "surface", value: rec.surface || "", maxlength: "300" });
+  const operator = h("input", { type: "text", name: "operator", value: rec.operator || "", maxlength: "300" });
+  const notes = h("textarea", { name: "notes", rows: "3" });
+  notes.value = rec.notes || "";
+  const general = h("div");
+  const save = h("button", { type: "submit", class: "btn btn-primary", text: "Save details" });
+  const cancel = h("button", { type: "button", class: "btn", text: "Cancel", onclick: onCancel });
+  const form = h("form", { class: "edit-form", novalidate: true, "aria-label": "Edit recording details" },
+    h("div", { class: "form-grid" }, mk("name", "Name", name, { required: true }), mk("material_id", "Material on the handle", material), mk("vehicle_or_tool", "Vehicle or tool", tool),
+      mk("speed_kmh", "Speed", speed, { unit: "km/h" }), mk("surface", "Surface", surface), mk("operator", "Operator", operator)),
+    mk("notes", "Notes", notes), general, h("div", { class: "form-actions" }, save, cancel));
+  form.addEventListener("submit", async (ev) => {
+    ev.preventDefault();
+    replace(general);
+    for (const row of Object.values(fields)) row.setError("");
+    const v = parseNumber(speed.value);
+    if (Number.isNaN(v) || (v !== null && v < 0)) {
+      fields.speed_kmh.setError("A speed ≥ 0 km/h, or empty.");
+      return;
+    }
+    if (!name.value.trim()) {
+      fields.name.setError("A name is needed.");
+      return;
+    }
+    const body = { name: name.value.trim(), material_id: material.value ? Number(material.value) : null, vehicle_or_tool: tool.value, speed_kmh: v, surface: surface.value, operator: operator.value, notes: notes.value };
+    save.disabled = true;
+    try {
+      onSaved(await api.patch(`/api/recordings/${rec.id}`, body));
+    } catch (err) {
+      const rest = showFieldErrors(fields, err);
+      replace(general, errorBox({ detail: err.detail, errors: rest }, "Not saved"));
+    } finally {
+      save.disabled = false;
+    }
+  });
+  return form;
 }
 
 function channelLabel(ch, i) {
@@ -261,7 +306,16 @@ async function render(root, ctx) {
   const spectrum = spectrumSection(rec.id, ctx);
   const timeSlot = h("div");
   const channelBar = h("div", { class: "toolbar" }, field("Channel", chSelect));
-  const info = h("section", { class: "panel", "aria-labelledby": "info-title" }, h("h2", { id: "info-title", text: "About this recording" }), metaList(rec, byId),
+  const editBtn = h("button", { type: "button", class: "btn btn-small", id: "edit-recording", text: "Edit details" });
+  const metaSlot = h("div", {}, metaList(rec, byId));
+  editBtn.addEventListener("click", () => {
+    editBtn.classList.add("hidden");
+    replace(metaSlot, editForm(rec, materials, () => refresh(), () => {
+      editBtn.classList.remove("hidden");
+      replace(metaSlot, metaList(rec, byId));
+    }));
+  });
+  const info = h("section", { class: "panel", "aria-labelledby": "info-title" }, h("div", { class: "panel-head" }, h("h2", { id: "info-title", text: "About this recording" }), h("span", { class: "spacer" }), editBtn), metaSlot,
     channels.length ? h("h3", { text: "Channels", style: { marginTop: "0.9rem" } }) : null,
     channels.length ? dataTable([
       { key: "index", label: "#", numeric: true, value: (c) => c.index },

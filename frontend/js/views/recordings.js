@@ -51,6 +51,9 @@ function uploadPanel(materials, onUploaded) {
   fields.surface = field("Surface", surfaceInput);
   const operatorInput = h("input", { type: "text", name: "operator", maxlength: "300" });
   fields.operator = field("Operator", operatorInput);
+  const resampleBox = h("input", { type: "checkbox", name: "resample", id: "upload-resample" });
+  fields.resample = h("div", { class: "field field-check" }, h("label", { class: "check", for: "upload-resample" }, resampleBox, "Resample an irregular time column (CSV, e.g. phone apps)"));
+  fields.resample.setError = () => {};
   const notesInput = h("textarea", { name: "notes", rows: "2" });
   fields.notes = field("Notes", notesInput);
   fields.notes.classList.add("wide");
@@ -67,7 +70,7 @@ function uploadPanel(materials, onUploaded) {
   const form = h("form", { class: "upload-form", novalidate: true, "aria-label": "Upload a recording" },
     h("div", { class: "upload-layout" },
       h("div", { class: "upload-drop" }, fileLabel, fileInput, drop, progressRow, general, h("div", { class: "form-actions" }, submit, cancel)),
-      h("div", { class: "form-grid" }, fields.name, fields.material_id, sensRow, fields.axis, fields.sample_rate_hz, fields.vehicle_or_tool, fields.speed_kmh, fields.surface, fields.operator, fields.notes)),
+      h("div", { class: "form-grid" }, fields.name, fields.material_id, sensRow, fields.axis, fields.sample_rate_hz, fields.vehicle_or_tool, fields.speed_kmh, fields.surface, fields.operator, fields.resample, fields.notes)),
     fields.file);
 
   function choose(f) {
@@ -136,6 +139,7 @@ function uploadPanel(materials, onUploaded) {
     text(surfaceInput, "surface");
     text(operatorInput, "operator");
     text(notesInput, "notes");
+    if (resampleBox.checked) data.append("resample", "true");
     if (!ok) return;
 
     progressRow.classList.remove("hidden");
