@@ -18,7 +18,7 @@ import numpy as np
 from sqlalchemy import func, select
 from sqlalchemy.orm import Session
 
-from havlab.io import RecordingError, read_recording
+from havlab.io import ACCELERATION_UNIT, RecordingError, read_recording
 from havlab.io.units import STANDARD_GRAVITY_M_PER_S2
 from havlab.services.errors import InvalidInputError, NotFoundError
 from havlab.store import files, repository, samples
@@ -54,7 +54,7 @@ def safe_filename(filename: str | None) -> str:
 
 def _check_material(session: Session, material_id: int | None) -> None:
     if material_id is not None and session.get(Material, material_id) is None:
-        raise InvalidInputError(f"material {material_id} does not exist", field="material_id")
+        raise InvalidInputError(f"material_id: material {material_id} does not exist", field="material_id")
 
 
 def sha256_file(path: Path) -> str:
@@ -83,6 +83,7 @@ def create_recording(
         sample_rate_hz=meta.get("sample_rate_hz"),
         sensitivity_mv_per_g=sens_g,
         sensitivity_mv_per_m_per_s2=sens_ms2,
+        resample=bool(meta.get("resample")),
         name=filename,
     )
     if not rec.channels or rec.n_samples < 1:
@@ -122,7 +123,7 @@ def create_recording(
             finite = x[np.isfinite(x)]
             session.add(ChannelRow(
                 recording_id=row.id, index=i, name=ch.name[:MAX_NAME], unit=ch.unit, axis=ch.axis or meta.get("axis"),
-                sensitivity_mv_per_m_per_s2=sensitivity if ch.unit == "m/s^2" else None,
+                sensitivity_mv_per_m_per_s2=sensitivity if ch.unit == ACCELERATION_UNIT else None,
                 min_value=float(finite.min()) if finite.size else None,
                 max_value=float(finite.max()) if finite.size else None,
                 properties={str(k): str(v) for k, v in ch.properties.items()},

@@ -30,6 +30,7 @@ class RecordingUploadForm(BaseModel):
                                                description="accelerometer sensitivity [mV/g] (V channels)")
     sensitivity_mv_per_m_per_s2: float | None = Field(default=None, gt=0, allow_inf_nan=False,
                                                       description="accelerometer sensitivity [mV/(m/s^2)]")
+    resample: bool = Field(default=False, description="CSV: interpolate an irregular time column to a uniform grid")
     axis: Axis | None = Field(default=None, description="axis of the channels whose axis the file does not state")
     vehicle_or_tool: Text300 = ""
     speed_kmh: float | None = Field(default=None, ge=0, allow_inf_nan=False, description="ride speed [km/h]")
