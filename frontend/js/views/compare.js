@@ -116,7 +116,7 @@ async function render(root, ctx) {
     runBtn.disabled = true;
     purgeAll(results);
     replace(results, loading("Comparing the rides…"));
-    const body = { baseline_id: Number(baseSelect.value), recording_ids: chosen.map(Number), weighting };
+    const body = { baseline_recording_id: Number(baseSelect.value), recording_ids: chosen.map(Number), weighting };
     try {
       const ans = await api.post("/api/comparisons", body);
       let fig = null;
@@ -138,53 +138,50 @@ async function render(root, ctx) {
   });
 
   async function showResults(ans, fig) {
-    const rows = tableRows(ans);
-    const rms = (r) => pick(r, ["rms_m_per_s2", "rms", "rms_unweighted_m_per_s2"]);
-    const whRms = (r) => pick(r, ["rms_wh_m_per_s2", "a_hw_m_per_s2", "weighted_rms_m_per_s2"]);
-    const red = (r) => pick(r, ["reduction_percent", "reduction_pct", "reduction"]);
-    const redWh = (r) => pick(r, ["reduction_wh_percent", "weighted_reduction_percent"]);
+    const recName = (id) => (recordings.find((r) => r.id === id) || {}).name || `recording ${id}`;
+    const base = ans.baseline || {};
+    const baseRows = (base.channels || []).map((c) => ({ recording_id: base.recording_id, label: base.label, material: base.material, channel: c.name, rms_m_per_s2: c.rms_m_per_s2, weighted_rms_m_per_s2: c.weighted_rms_m_per_s2, reduction_percent: null, weighted_reduction_percent: null, baseline: true }));
+    const rows = [...baseRows, ...tableRows(ans)];
+    const channels = [...new Set(rows.map((r) => r.channel))];
+    const strongest = (base.channels || []).reduce((a, c) => (!a || (c.rms_m_per_s2 ?? 0) > (a.rms_m_per_s2 ?? 0) ? c : a), null);
+    let channel = ctx.params.ch && channels.includes(ctx.params.ch) ? ctx.params.ch : strongest ? strongest.name : channels[0];
+    const isSyn = (id) => isSynthetic(recordings.find((r) => r.id === id));
+    const redCell = (v, isBase) => (isBase ? "(baseline)" : v === null || v === undefined ? "–" : num(v, 4));
     const out = [];
     out.push(h("section", { class: "panel", "aria-labelledby": "t3-title" }, h("h2", { id: "t3-title", text: "Table 3 for these rides" }),
+      h("p", { class: "muted", text: "Reduction = (1 − RMS_with / RMS_without) × 100 % per channel against the same channel of the baseline; TR_M and TR_H are the mean band transmissibility over 25–200 Hz and 200–1250 Hz (ISO 10819 ranges)." }),
       dataTable([
-        { key: "name", label: "Recording", value: (r) => r.name || r.recording_name || `#${r.recording_id}`, render: (r) => h("span", {}, h("a", { href: ctx.href("recording", r.recording_id ?? r.id), text: r.name || r.recording_name || `#${r.recording_id}` }), r.is_synthetic ? [" ", syntheticBadge()] : null) },
-        { key: "material", label: "Material", value: (r) => r.material_name || (r.material && r.material.name) || (r.material_id ? byId.get(r.material_id)?.name : "without isolator") || "without isolator" },
-        { key: "rms", label: "RMS", unit: "m/s^2", numeric: true, value: rms, render: (r) => num(rms(r)) },
-        { key: "reduction", label: "Reduction", unit: "%", numeric: true, value: red, render: (r) => (red(r) === null ? "(baseline)" : num(red(r), 4)), class: "cell-reduction" },
-        { key: "wh", label: "a_hw (Wh RMS)", unit: "m/s^2", numeric: true, value: whRms, render: (r) => num(whRms(r)) },
-        { key: "reduction_wh", label: "Reduction Wh", unit: "%", numeric: true, value: redWh, render: (r) => (redWh(r) === null ? "–" : num(redWh(r), 4)) },
-        { key: "tr_m", label: "TR_M 25–200 Hz", unit: "1", numeric: true, value: (r) => pick(r, ["tr_m", "TR_M"]), render: (r) => num(pick(r, ["tr_m", "TR_M"]), 3) },
-        { key: "tr_h", label: "TR_H 200–1250 Hz", unit: "1", numeric: true, value: (r) => pick(r, ["tr_h", "TR_H"]), render: (r) => num(pick(r, ["tr_h", "TR_H"]), 3) },
-      ], rows, { filename: "havlab-comparison-table3", caption: `Baseline: ${ans.baseline_name || baseSelect.selectedOptions[0].textContent} · ${weighting === "wh" ? "Wh-weighted" : "unweighted"}` })));
+        { key: "label", label: "Recording", value: (r) => r.label, render: (r) => h("span", {}, h("a", { href: ctx.href("recording", r.recording_id), text: r.label || recName(r.recording_id) }), isSyn(r.recording_id) ? [" ", syntheticBadge()] : null) },
+        { key: "material", label: "Material", value: (r) => r.material || "without isolator" },
+        { key: "channel", label: "Channel" },
+        { key: "rms", label: "RMS", unit: "m/s^2", numeric: true, value: (r) => r.rms_m_per_s2, render: (r) => num(r.rms_m_per_s2) },
+        { key: "reduction", label: "Reduction", unit: "%", numeric: true, value: (r) => r.reduction_percent, render: (r) => redCell(r.reduction_percent, r.baseline), cellClass: () => "cell-reduction" },
+        { key: "wh", label: "a_hw (Wh RMS)", unit: "m/s^2", numeric: true, value: (r) => r.weighted_rms_m_per_s2, render: (r) => num(r.weighted_rms_m_per_s2) },
+        { key: "reduction_wh", label: "Reduction Wh", unit: "%", numeric: true, value: (r) => r.weighted_reduction_percent, render: (r) => redCell(r.weighted_reduction_percent, r.baseline) },
+        { key: "tr_m", label: "TR_M", unit: "1", numeric: true, value: (r) => r.tr_m ?? null, render: (r) => num(r.tr_m, 3) },
+        { key: "tr_h", label: "TR_H", unit: "1", numeric: true, value: (r) => r.tr_h ?? null, render: (r) => num(r.tr_h, 3) },
+      ], rows, { filename: "havlab-comparison-table3", caption: `Baseline: ${base.label || ""} · table weighting: ${weighting === "wh" ? "Wh" : "none (as the paper)"}`, search: "Filter rows…" }),
+      (ans.a_hv_reduction_percent || []).some((x) => x.reduction_percent !== null) ? h("p", { id: "ahv-reduction", text: "Reduction of a_hv (three axes, Wh): " + ans.a_hv_reduction_percent.map((x) => `${recName(x.recording_id)} ${num(x.reduction_percent, 4)} %`).join(" · ") }) : null));
 
-    const cats = rows.map((r) => r.name || r.recording_name || `#${r.recording_id}`);
-    out.push(figureBlock(barFigure(cats, [
-      { name: "RMS unweighted", y: rows.map(rms), text: rows.map((r) => (red(r) === null ? "" : `−${num(red(r), 3)} %`)) },
-      { name: "a_hw (Wh)", y: rows.map(whRms) },
-    ], { yTitle: "RMS acceleration [m/s²]" }), { title: "RMS acceleration per ride", filename: "havlab-comparison-rms", height: 340 }));
-
-    // Measured per-band transmissibility vs the models.
-    const trPanel = h("section", { class: "panel", "aria-labelledby": "tr-cmp-title" }, h("h2", { id: "tr-cmp-title", text: "Transmissibility: measured vs. model" }), loading("Computing the models…"));
-    out.push(trPanel);
+    const chSelect = select(channels.map((c) => ({ value: c, label: c })), channel, { id: "cmp-channel" });
+    const chartSlot = h("div");
+    const trPanel = h("section", { class: "panel", "aria-labelledby": "tr-cmp-title" });
+    out.push(h("div", { class: "toolbar" }, field("Channel for the charts", chSelect)), chartSlot, trPanel);
     replace(results, out);
 
-    const bands = ans.bands_hz || ans.band_centres_hz || ans.frequencies_hz || (ans.bands && ans.bands.center_hz) || [];
-    const measured = [];
-    for (const r of rows) {
-      const tr = pick(r, ["band_transmissibility", "transmissibility", "transmissibility_bands"]);
-      if (Array.isArray(tr) && tr.length) measured.push({ name: r.name || `#${r.recording_id}`, x: r.bands_hz || bands, y: tr });
-    }
     const hand = await api.listAll("/api/parameter-sets").then((s) => s.find((x) => x.name === "paper-4dof") || s.find((x) => x.n_dof === 4)).catch(() => null);
     const models = [];
     const seen = new Set();
-    for (const r of rows) {
-      const m = r.material_id ? byId.get(r.material_id) : null;
-      if (m && !seen.has(m.id) && m.mass_kg && m.stiffness_n_per_m && m.damping_ns_per_m !== null) {
+    for (const r of tableRows(ans)) {
+      const m = r.material_id ? byId.get(r.material_id) : materials.find((x) => x.name === r.material);
+      if (m && !seen.has(m.id) && m.mass_kg && m.stiffness_n_per_m && m.damping_ns_per_m !== null && m.damping_ns_per_m !== undefined) {
         seen.add(m.id);
         models.push({ name: `5-DOF with ${m.name}`, set: withIsolator(hand, m) });
       }
     }
-    const missing = rows.filter((r) => r.material_id && !(byId.get(r.material_id) || {}).stiffness_n_per_m).map((r) => byId.get(r.material_id)?.name).filter(Boolean);
+    const missing = [...new Set(tableRows(ans).map((r) => r.material).filter((name) => name && !models.some((m) => m.name === `5-DOF with ${name}`)))];
     const simulated = [];
+    let simError = null;
     if (hand) {
       simulated.push({ name: "4-DOF bare hand (fingers move with the handle)", bare: true, x: [1, 2000], y: [1, 1] });
       if (models.length) {
@@ -192,16 +189,34 @@ async function render(root, ctx) {
           const resp = await api.post("/api/simulations/frequency-response", { parameter_sets: models.map((m) => m.set), start_hz: 1, stop_hz: 2000, n_frequencies: 300 });
           models.forEach((m, i) => simulated.push({ name: m.name, ...fingersTransmissibility(resp, i) }));
         } catch (err) {
-          trPanel.appendChild(errorBox(err, "The model transmissibility could not be computed"));
+          simError = err;
         }
       }
     }
-    const block = fig && fig.data ? figureBlock(fig, { title: "Server figure: comparison", filename: "havlab-comparison", height: 420 }) : null;
-    replace(trPanel, h("h2", { id: "tr-cmp-title", text: "Transmissibility: measured vs. model" }),
-      h("p", { class: "muted", text: "Measured: third-octave band RMS of each isolator ride over that of the baseline ride. Model: |X_fingers / X_handle| of the 5-DOF chain with the material's m5, k5, c5; the bare 4-DOF hand grips the handle directly, so its ratio is 1." }),
-      missing.length ? note("info", `No model curve for ${[...new Set(missing)].join(", ")}: the material has no mass, stiffness and damping yet.`) : null,
-      measured.length || simulated.length ? figureBlock(simulatedFigure(bands, measured, simulated), { title: "Transmissibility handle → fingers per third-octave band", filename: "havlab-comparison-transmissibility", height: 420 }) : empty("No per-band values", "The comparison answer carried no band transmissibility."),
-      block);
+
+    function drawCharts() {
+      purgeAll(chartSlot);
+      purgeAll(trPanel);
+      const these = rows.filter((r) => r.channel === channel);
+      const cats = these.map((r) => r.label);
+      replace(chartSlot, figureBlock(barFigure(cats, [
+        { name: "RMS unweighted", y: these.map((r) => r.rms_m_per_s2), text: these.map((r) => (r.baseline || r.reduction_percent === null ? "" : `−${num(r.reduction_percent, 3)} %`)) },
+        { name: "a_hw (Wh)", y: these.map((r) => r.weighted_rms_m_per_s2), text: these.map((r) => (r.baseline || r.weighted_reduction_percent === null ? "" : `−${num(r.weighted_reduction_percent, 3)} %`)) },
+      ], { yTitle: `RMS acceleration, ${channel} [m/s²]` }), { title: `RMS acceleration per ride (${channel})`, filename: "havlab-comparison-rms", height: 340 }));
+      const measured = these.filter((r) => !r.baseline && Array.isArray(r.band_transmissibility)).map((r) => ({ name: `${r.label} (${channel})`, x: ans.band_nominal_hz || [], y: r.band_transmissibility }));
+      replace(trPanel, h("h2", { id: "tr-cmp-title", text: "Transmissibility: measured vs. model" }),
+        h("p", { class: "muted", text: "Measured: third-octave band RMS of each isolator ride over that of the baseline ride (same channel). Model: |X_fingers / X_handle| of the 5-DOF chain with the material's m5, k5, c5 on the paper's 4-DOF hand; the bare 4-DOF hand grips the handle directly, so its ratio is 1." }),
+        missing.length ? note("info", `No model curve for ${missing.join(", ")}: the material has no mass, stiffness and damping yet (Materials view).`) : null,
+        simError ? errorBox(simError, "The model transmissibility could not be computed") : null,
+        figureBlock(simulatedFigure(ans.band_nominal_hz || [], measured, simulated), { title: "Transmissibility handle → fingers per third-octave band", filename: "havlab-comparison-transmissibility", height: 420 }),
+        fig && fig.data ? figureBlock(fig, { title: "Comparison figure (server)", filename: "havlab-comparison", height: 420 }) : null);
+    }
+    chSelect.addEventListener("change", () => {
+      channel = chSelect.value;
+      ctx.setParams({ ch: channel });
+      drawCharts();
+    });
+    drawCharts();
   }
 
   if (ctx.params.baseline && ctx.params.with) run();

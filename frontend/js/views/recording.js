@@ -219,35 +219,44 @@ function metricsSection(recId, ctx) {
   return section;
 }
 
+/** A(8) of one axis alone, a_hw·√(T / 8 h) (ISO 5349-1 eq. 3 with one axis): a lower bound of the true A(8). */
+function singleAxisA8(ahw, hours) {
+  return ahw === null || ahw === undefined ? null : ahw * Math.sqrt(hours / 8);
+}
+
 function renderMetrics(ans, hours, recId) {
   const channels = ans.channels || [];
   const out = h("div", {});
-  const ex = ans.exposure || ans;
-  const ahv = metricsValue(ex, "a_hv_m_per_s2", "a_hv");
-  const a8 = metricsValue(ex, "a8_m_per_s2", "A8_m_per_s2", "a8");
-  const tEav = metricsValue(ex, "time_to_eav_h", "time_to_eav_hours");
-  const tElv = metricsValue(ex, "time_to_elv_h", "time_to_elv_hours");
-  const points = metricsValue(ex, "points", "exposure_points");
+  const ahv = metricsValue(ans, "a_hv_m_per_s2");
+  const a8 = metricsValue(ans, "a8_m_per_s2");
+  const minEav = metricsValue(ans, "minutes_to_eav");
+  const minElv = metricsValue(ans, "minutes_to_elv");
+  const points = metricsValue(ans, "exposure_points", "points");
   const kpi = (label, value, cls = "", title = "") => h("div", { class: "kpi", title }, h("div", { class: "kpi-label", text: label }), h("div", { class: ["kpi-value", cls], text: value }));
   append(out, h("div", { class: "kpis", id: "exposure-kpis" },
-    kpi("a_hv (vector sum)", fmt(ahv, "m/s^2"), exposureClass(ahv), "root-sum-of-squares of the Wh-weighted axis values (ISO 5349-1 eq. 2)"),
+    kpi("a_hv (vector sum)", fmt(ahv, "m/s^2"), exposureClass(ahv), "root-sum-of-squares of the Wh-weighted x, y, z values (ISO 5349-1 eq. 1)"),
     kpi(`A(8) for ${num(hours)} h`, fmt(a8, "m/s^2"), exposureClass(a8), exposureWords(a8)),
-    kpi("Time to EAV 2.5 m/s²", tEav === null ? "–" : duration(Number(tEav) * 3600)),
-    kpi("Time to ELV 5 m/s²", tElv === null ? "–" : duration(Number(tElv) * 3600)),
-    points !== null ? kpi("Exposure points", num(points, 3)) : null));
-  if (a8 !== null) out.appendChild(h("p", { class: exposureClass(a8), id: "exposure-verdict", text: `A(8) = ${fmt(a8, "m/s^2", 3)}: ${exposureWords(a8)}.` }));
+    kpi("Time to EAV 2.5 m/s²", minEav === null ? "–" : duration(Number(minEav) * 60), "", "daily exposure time at which A(8) reaches the action value"),
+    kpi("Time to ELV 5 m/s²", minElv === null ? "–" : duration(Number(minElv) * 60), "", "daily exposure time at which A(8) reaches the limit value"),
+    kpi("Exposure points", points === null ? "–" : num(points, 3), "", "HSE points: 100 at the EAV, 400 at the ELV")));
+  if (a8 !== null) out.appendChild(h("p", { class: exposureClass(a8), id: "exposure-verdict", text: `A(8) = ${fmt(a8, "m/s^2", 3)} for ${num(hours)} h a day: ${exposureWords(a8)}.` }));
+  else out.appendChild(note("info", "a_hv, A(8) and the times to EAV/ELV need three acceleration axes (x, y, z). This recording does not have them, so the table gives each axis alone; its A(8) is a lower bound."));
+  const ahw = (c) => metricsValue(c, "weighted_rms_m_per_s2", "a_hw_m_per_s2");
   const columns = [
-    { key: "name", label: "Channel", value: (c) => c.name || c.channel },
+    { key: "name", label: "Channel", value: (c) => c.name },
     { key: "axis", label: "Axis", value: (c) => c.axis || "–" },
-    { key: "rms", label: "RMS unweighted", unit: "m/s^2", numeric: true, value: (c) => metricsValue(c, "rms_m_per_s2", "rms"), render: (c) => num(metricsValue(c, "rms_m_per_s2", "rms")) },
-    { key: "a_hw", label: "a_hw (Wh RMS)", unit: "m/s^2", numeric: true, value: (c) => metricsValue(c, "a_hw_m_per_s2", "rms_wh_m_per_s2", "a_hw"), render: (c) => num(metricsValue(c, "a_hw_m_per_s2", "rms_wh_m_per_s2", "a_hw")), cellClass: (c) => exposureClass(metricsValue(c, "a_hw_m_per_s2", "rms_wh_m_per_s2", "a_hw")) },
-    { key: "peak", label: "Peak", unit: "m/s^2", numeric: true, value: (c) => metricsValue(c, "peak_m_per_s2", "peak"), render: (c) => num(metricsValue(c, "peak_m_per_s2", "peak")) },
+    { key: "rms", label: "RMS unweighted", unit: "m/s^2", numeric: true, value: (c) => metricsValue(c, "rms_m_per_s2"), render: (c) => num(metricsValue(c, "rms_m_per_s2")) },
+    { key: "peak", label: "Peak", unit: "m/s^2", numeric: true, value: (c) => metricsValue(c, "peak_m_per_s2"), render: (c) => num(metricsValue(c, "peak_m_per_s2")) },
     { key: "crest", label: "Crest factor", unit: "1", numeric: true, value: (c) => metricsValue(c, "crest_factor"), render: (c) => num(metricsValue(c, "crest_factor"), 3) },
-    { key: "a8", label: "A(8) this axis", unit: "m/s^2", numeric: true, value: (c) => metricsValue(c, "a8_m_per_s2"), render: (c) => num(metricsValue(c, "a8_m_per_s2")), cellClass: (c) => exposureClass(metricsValue(c, "a8_m_per_s2")) },
-  ].filter((col) => col.key !== "a8" || channels.some((c) => metricsValue(c, "a8_m_per_s2") !== null));
-  out.appendChild(dataTable(columns, channels, { filename: `recording-${recId}-metrics`, sortKey: null }));
-  const notes = ans.notes || ans.warnings || [];
-  if (notes.length) out.appendChild(h("ul", { class: "muted" }, notes.map((n) => h("li", { text: n }))));
+    { key: "a_hw", label: "a_hw (Wh RMS)", unit: "m/s^2", numeric: true, value: ahw, render: (c) => num(ahw(c)) },
+    { key: "wpeak", label: "Wh peak", unit: "m/s^2", numeric: true, value: (c) => metricsValue(c, "weighted_peak_m_per_s2"), render: (c) => num(metricsValue(c, "weighted_peak_m_per_s2")) },
+    { key: "wcrest", label: "Wh crest factor", unit: "1", numeric: true, value: (c) => metricsValue(c, "weighted_crest_factor"), render: (c) => num(metricsValue(c, "weighted_crest_factor"), 3) },
+    { key: "a8axis", label: `A(8) this axis alone, ${num(hours)} h`, unit: "m/s^2", numeric: true, value: (c) => singleAxisA8(ahw(c), hours), render: (c) => num(singleAxisA8(ahw(c), hours)), cellClass: (c) => exposureClass(singleAxisA8(ahw(c), hours)) },
+  ];
+  out.appendChild(dataTable(columns, channels, { filename: `recording-${recId}-metrics` }));
+  const skipped = ans.skipped_channels || {};
+  const names = Object.keys(skipped);
+  if (names.length) out.appendChild(h("p", { class: "muted", text: `Not analysed: ${names.map((n) => `${n} (${skipped[n]})`).join("; ")}.` }));
   return out;
 }
 
