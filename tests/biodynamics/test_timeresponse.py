@@ -127,3 +127,26 @@ def test_sweep_runs_and_solvers_agree() -> None:
     # analytic input for the integrator, first-order hold for the discretisation: (2 pi 500 / 20000)^2 = 2.5e-2
     assert r.solver_max_difference < (2 * np.pi * 500 / 20_000) ** 2
     assert_allclose(np.max(np.abs(r.input)), 1.0, rtol=1e-3)
+
+
+@pytest.mark.parametrize("excitation", ["force", "motion"])
+def test_exact_states_equal_python_control_forced_response(excitation: str) -> None:
+    import control
+
+    from havlab.biodynamics import state_matrices, state_space
+    from havlab.biodynamics.timeresponse import exact_states
+
+    p = PAPER_5DOF_ISOLATOR
+    fs = 20_000.0
+    t = np.arange(4001) / fs
+    u = np.sin(2 * np.pi * 60 * t) + 0.3 * np.sign(np.sin(2 * np.pi * 7 * t))
+    sm = state_matrices(p, excitation=excitation)
+    z0 = np.linspace(-1e-4, 1e-4, 2 * p.n_dof)
+    z, how = exact_states(sm.a, sm.b[:, 0], t, u, z0)
+    ref = control.forced_response(state_space(p, excitation=excitation), timepts=t, inputs=u, initial_state=z0,
+                                  return_states=True)
+    ref_z = np.asarray(ref.states)
+    scale = np.max(np.abs(ref_z), axis=1, keepdims=True)
+    assert_allclose(z / scale, ref_z / scale, rtol=0, atol=1e-10)
+    # force: modal recursion; motion: the handle's double integrator is not diagonalisable -> python-control
+    assert ("lfilter" in how) == (excitation == "force")

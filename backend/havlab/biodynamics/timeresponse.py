@@ -6,8 +6,9 @@
    Jacobian A, rtol 1e-11 and a per-state atol of rtol x the state's largest magnitude (the magnitudes taken from
    solution 2: tolerance scaling only). LSODA was chosen over Radau and BDF after measuring all three: for the same
    agreement it is 5-10x faster here (Radau rtol 1e-9: 6e-9 in 0.19 s; LSODA rtol 1e-11: 8e-10 in 0.04 s).
-2. The exact discretisation of the state-space model through the matrix exponential (python-control
-   `forced_response`, first-order hold of the input between samples).
+2. The exact discretisation of the state-space model through the matrix exponential, first-order hold of the
+   input between samples (`exact_states`: python-control `forced_response`'s algorithm, with its time loop run
+   in modal coordinates; tests check it against `forced_response` itself).
 
 Inputs: steps and impulses are the same for both solvers (a constant; impulses are applied as the initial state
 z(0+) = B I, so no Dirac is sampled) and the difference is the solvers' alone (< 1e-9 of the peak). For sines and
@@ -28,11 +29,12 @@ import control
 import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
-from scipy.signal import chirp
+from scipy.linalg import expm
+from scipy.signal import chirp, lfilter
 
 from havlab.biodynamics.chain import check_excitation
 from havlab.biodynamics.parameters import ParameterSet
-from havlab.biodynamics.statespace import state_matrices, state_space
+from havlab.biodynamics.statespace import state_matrices
 
 #: Input kinds accepted by `time_response`.
 INPUT_KINDS: tuple[str, ...] = ("step", "impulse", "sine", "sweep", "signal")
@@ -168,6 +170,45 @@ def input_function(
         return lambda t: amp * chirp(t, f0=start_hz, t1=duration_s, f1=end_hz, method=method, phi=-90)
     raise ValueError(f"input kind {kind!r} is not one of {list(INPUT_KINDS)}")
 
+#: Modal propagation is used while the eigenvector matrix of A_d is better conditioned than this.
+MODAL_CONDITION_LIMIT = 1e8
+
+
+def exact_states(
+    a: np.ndarray, b: np.ndarray, t: np.ndarray, u: np.ndarray, z0: np.ndarray
+) -> tuple[np.ndarray, str]:
+    """States (2n, N) of z' = A z + b u on the uniform grid t, exact for u linear between samples (first-order hold).
+
+    A_d = expm(A dt) and the hold terms B_d0, B_d1 come from one matrix exponential of the augmented matrix
+    [[A dt, b dt, 0], [0, 0, 1], [0, 0, 0]] (the algorithm of python-control `forced_response`). The recursion
+    z_{k+1} = A_d z_k + B_d0 u_k + B_d1 u_{k+1} is then run in modal coordinates of A_d, one first-order
+    `scipy.signal.lfilter` per mode (compiled; python-control runs it as a Python loop, 5-10x slower at 10^4
+    samples). Where A_d is not safely diagonalisable (repeated roots, e.g. the handle's double integrator under
+    motion excitation) python-control `forced_response` itself is used. Returns the states and which path ran.
+    """
+    nx = a.shape[0]
+    dt = float(t[1] - t[0])
+    aug = np.zeros((nx + 2, nx + 2))
+    aug[:nx, :nx] = a * dt
+    aug[:nx, nx] = b * dt
+    aug[nx, nx + 1] = 1.0
+    e = expm(aug)
+    ad, bd1 = e[:nx, :nx], e[:nx, nx + 1]
+    bd0 = e[:nx, nx] - bd1
+    lam, vec = np.linalg.eig(ad)
+    if np.linalg.cond(vec) < MODAL_CONDITION_LIMIT:
+        vinv = np.linalg.inv(vec)
+        drive = np.empty((nx, t.size), dtype=complex)
+        drive[:, 0] = vinv @ z0
+        drive[:, 1:] = (vinv @ bd0)[:, None] * u[None, :-1] + (vinv @ bd1)[:, None] * u[None, 1:]
+        q = np.empty_like(drive)
+        for j in range(nx):
+            q[j] = lfilter([1.0], [1.0, -lam[j]], drive[j])
+        return (vec @ q).real, "exact: matrix exponential, first-order hold, modal recursion (scipy lfilter)"
+    sys = control.StateSpace(a, b[:, None], np.eye(nx), np.zeros((nx, 1)))
+    res = control.forced_response(sys, timepts=t, inputs=u, initial_state=z0)
+    return np.asarray(res.outputs), "exact: matrix exponential, first-order hold (python-control forced_response)"
+
 
 def _simulate(
     params: ParameterSet,
@@ -180,10 +221,8 @@ def _simulate(
 ) -> TimeResponse:
     n = params.n_dof
     sm = state_matrices(params, excitation=excitation)
-    sys = state_space(params, excitation=excitation)
-    exact = control.forced_response(sys, timepts=t, inputs=u, initial_state=z0, return_states=True)
-    z_exact = np.asarray(exact.states)
-    y_exact = np.asarray(exact.outputs)
+    z_exact, discretisation = exact_states(sm.a, sm.b[:, 0], t, u, z0)
+    y_exact = sm.c @ z_exact + sm.d @ u[None, :]
 
     scale = np.max(np.abs(z_exact), axis=1)
     scale = np.where(scale > 0, scale, max(float(np.max(scale)), 1e-300))
@@ -254,7 +293,7 @@ def _simulate(
             ivp_rtol=IVP_RTOL,
             ivp_atol=tuple(float(a) for a in atol),
             ivp_nfev=int(sol.nfev),
-            discretisation="exact: matrix exponential, first-order hold (python-control forced_response)",
+            discretisation=discretisation,
         ),
         metrics=tuple(metrics),
     )
