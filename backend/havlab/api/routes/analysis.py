@@ -1,11 +1,59 @@
-"""Routes filled by helper sig (issue 3): /recordings/{recording_id}/analysis and /recordings/{recording_id}/spectrum.
-
-Paths are relative to /api (see routes/__init__.py and docs/api-conventions.md); use the dependencies in
-havlab.api.deps (SessionDep, RecordingDep, ...) and raise havlab.services.errors types for 4xx answers.
-"""
+"""/api/recordings/{recording_id}/analysis (ISO 5349-1 figures, a_hv, A(8)) and /spectrum (fft, psd, bands)."""
 
 from __future__ import annotations
 
-from fastapi import APIRouter
+from typing import Annotated, Literal
 
-router = APIRouter(tags=["analysis"])
+from fastapi import APIRouter, Query
+from fastapi.responses import JSONResponse
+
+from havlab.api.deps import RecordingDep, SessionDep
+from havlab.api.schemas.analysis import AnalysisPublic, SpectrumPublic
+from havlab.api.schemas.common import error_responses
+from havlab.plots import signals as plots
+from havlab.services import analyse as svc
+
+router = APIRouter(tags=["analysis"], responses=error_responses(401, 422))
+
+FormatQuery = Annotated[Literal["json", "plotly"], Query(description='"plotly": a Plotly figure {data, layout}')]
+
+
+@router.get("/recordings/{recording_id}/analysis", response_model=AnalysisPublic, responses=error_responses(404))
+def get_analysis(
+    session: SessionDep,
+    recording: RecordingDep,
+    exposure_hours: Annotated[float, Query(ge=0, le=24, allow_inf_nan=False,
+                                           description="daily exposure time for A(8) and HSE points [h]")] = 8.0,
+    format: FormatQuery = "json",
+) -> AnalysisPublic | JSONResponse:
+    """Per acceleration channel: RMS, peak, crest factor, MTVV unweighted and Wh-weighted, third-octave bands;
+    for three axes: a_hv, A(8), minutes to the EU action (2.5 m/s^2) and limit (5 m/s^2) values, HSE points."""
+    result = svc.analysis_summary(session, recording, exposure_hours=exposure_hours)
+    if format == "plotly":
+        return JSONResponse(plots.analysis_figure(result))
+    return AnalysisPublic.model_validate(result)
+
+
+@router.get("/recordings/{recording_id}/spectrum", response_model=SpectrumPublic, responses=error_responses(404))
+def get_spectrum(
+    session: SessionDep,
+    recording: RecordingDep,
+    kind: Annotated[Literal["fft", "psd", "third-octave"], Query(description="spectrum type")] = "psd",
+    weighting: Annotated[Literal["none", "wh"], Query(description="ISO 5349-1 Wh per frequency line")] = "none",
+    channel: Annotated[str | None, Query(max_length=300, description="channel index or name; default the first")]
+    = None,
+    resolution_hz: Annotated[float | None, Query(gt=0, le=1000, allow_inf_nan=False,
+                                                 description="fft/psd line spacing [Hz] (default 1 Hz)")] = None,
+    band_min_hz: Annotated[float, Query(gt=0, le=100000, allow_inf_nan=False,
+                                        description="third-octave: lowest nominal band [Hz]")] = 6.3,
+    band_max_hz: Annotated[float, Query(gt=0, le=100000, allow_inf_nan=False,
+                                        description="third-octave: highest nominal band [Hz]")] = 1250.0,
+    format: FormatQuery = "json",
+) -> SpectrumPublic | JSONResponse:
+    """FFT amplitude spectrum (Hann, amplitude-correct, RMS-averaged), Welch PSD, or third-octave band RMS
+    (IEC 61260-1 base 10, by spectral integration) of one channel, optionally Wh-weighted."""
+    result = svc.spectrum(session, recording, kind=kind, weighting=weighting, channel=channel,
+                          resolution_hz=resolution_hz, band_min_hz=band_min_hz, band_max_hz=band_max_hz)  # fmt: skip
+    if format == "plotly":
+        return JSONResponse(plots.spectrum_figure(result))
+    return SpectrumPublic.model_validate(result)

@@ -1,11 +1,31 @@
-"""Routes filled by helper sig (issue 3): /comparisons.
-
-Paths are relative to /api (see routes/__init__.py and docs/api-conventions.md); use the dependencies in
-havlab.api.deps (SessionDep, RecordingDep, ...) and raise havlab.services.errors types for 4xx answers.
-"""
+"""/api/comparisons: recordings with isolators against a baseline recording (the paper's Table 3 and more)."""
 
 from __future__ import annotations
 
-from fastapi import APIRouter
+from typing import Annotated, Literal
 
-router = APIRouter(tags=["comparisons"])
+from fastapi import APIRouter, Query
+from fastapi.responses import JSONResponse
+
+from havlab.api.deps import SessionDep
+from havlab.api.schemas.common import error_responses
+from havlab.api.schemas.comparisons import ComparisonCreate, ComparisonPublic
+from havlab.plots import signals as plots
+from havlab.services import compare as svc
+
+router = APIRouter(tags=["comparisons"], responses=error_responses(401, 422))
+
+
+@router.post("/comparisons", response_model=ComparisonPublic, responses=error_responses(404))
+def create_comparison(
+    session: SessionDep,
+    body: ComparisonCreate,
+    format: Annotated[Literal["json", "plotly"], Query(description='"plotly": a Plotly figure')] = "json",
+) -> ComparisonPublic | JSONResponse:
+    """RMS and reduction % = (1 - RMS / RMS_baseline) x 100 per recording and channel (unweighted as in the paper,
+    or Wh-weighted), both weightings' values, per-band transmissibility and TR_M / TR_H. A computation, not a
+    stored resource: 200 with the result (cached by its inputs)."""
+    result = svc.compare(session, body.baseline_recording_id, body.recording_ids, weighting=body.weighting)
+    if format == "plotly":
+        return JSONResponse(plots.comparison_figure(result))
+    return ComparisonPublic.model_validate(result)

@@ -1,0 +1,80 @@
+"""Schemas of /api/recordings/{id}/analysis and /api/recordings/{id}/spectrum (ISO 5349-1 figures, spectra)."""
+
+from __future__ import annotations
+
+from pydantic import BaseModel, Field
+
+
+class BandPublic(BaseModel):
+    """One IEC 61260-1 base-10 third-octave band of a channel."""
+
+    nominal_hz: float
+    centre_hz: float = Field(description="exact mid-band frequency 10^(n/10) Hz")
+    rms_m_per_s2: float | None = Field(description="unweighted band RMS; null above the Nyquist frequency")
+    weighted_rms_m_per_s2: float | None = Field(description="Wh-weighted band RMS (|Wh|^2 on the PSD)")
+
+
+class ChannelAnalysisPublic(BaseModel):
+    """Figures of one acceleration channel; weighted_* are null when the sample rate is below 5 kHz."""
+
+    index: int
+    name: str
+    axis: str | None
+    unit: str = Field(description='"m/s^2"')
+    rms_m_per_s2: float | None
+    peak_m_per_s2: float | None
+    crest_factor: float | None = Field(description="peak / RMS, dimensionless")
+    mtvv_m_per_s2: float | None = Field(description="largest 1 s running RMS (ISO 2631-1 eq. 3), unweighted")
+    weighted_rms_m_per_s2: float | None = Field(description="Wh-weighted RMS a_hw (ISO 5349-1 Annex A)")
+    weighted_peak_m_per_s2: float | None
+    weighted_crest_factor: float | None
+    weighted_mtvv_m_per_s2: float | None
+    third_octave: list[BandPublic]
+
+
+class SkippedChannelPublic(BaseModel):
+    name: str
+    reason: str
+
+
+class AnalysisPublic(BaseModel):
+    """ISO 5349-1 analysis of a stored recording; the three-axis figures are null without three weighted axes."""
+
+    recording_id: int
+    sample_rate_hz: float
+    n_samples: int
+    duration_s: float
+    exposure_hours: float | None = Field(description="daily exposure time used for A(8) and the points [h]")
+    channels: list[ChannelAnalysisPublic]
+    skipped_channels: list[SkippedChannelPublic]
+    weighting_note: str | None = Field(description="why weighted or three-axis values are missing, if they are")
+    axes_for_a_hv: list[str] | None = Field(description="channel names used as x, y, z for the vector sum")
+    a_hv_m_per_s2: float | None = Field(description="vibration total value (ISO 5349-1 eq. 1)")
+    a8_m_per_s2: float | None = Field(description="daily exposure A(8) = a_hv sqrt(T / 8 h)")
+    minutes_to_eav: float | None = Field(description="exposure time until A(8) reaches the EAV [min]")
+    minutes_to_elv: float | None = Field(description="exposure time until A(8) reaches the ELV [min]")
+    exposure_points: float | None = Field(description="HSE points 2 a_hv^2 T[h]; 100 = EAV, 400 = ELV")
+    eav_m_per_s2: float = Field(description="EU exposure action value, Directive 2002/44/EC (2.5 m/s^2)")
+    elv_m_per_s2: float = Field(description="EU exposure limit value (5 m/s^2)")
+    above_eav: bool | None
+    above_elv: bool | None
+
+
+class SpectrumPublic(BaseModel):
+    """One channel's spectrum: fft amplitude [unit, peak], psd [unit^2/Hz] or third-octave band RMS [unit]."""
+
+    recording_id: int
+    channel_index: int
+    channel_name: str
+    kind: str = Field(description='"fft", "psd" or "third-octave"')
+    weighting: str = Field(description='"none" or "wh" (ISO 5349-1 Wh applied per frequency line)')
+    unit: str = Field(description="unit of `values`")
+    frequency_unit: str = Field(description='"Hz"')
+    window: str
+    n_averages: int = Field(description="number of Welch segments averaged")
+    resolution_hz: float | None = Field(description="line spacing of the underlying FFT [Hz]")
+    frequencies_hz: list[float | None] = Field(description="line frequencies, or nominal band centres")
+    values: list[float | None]
+    centre_hz: list[float | None] | None = Field(default=None, description="third-octave: exact centres")
+    lower_hz: list[float | None] | None = Field(default=None, description="third-octave: lower band edges")
+    upper_hz: list[float | None] | None = Field(default=None, description="third-octave: upper band edges")

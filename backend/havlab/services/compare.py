@@ -1,0 +1,99 @@
+"""Compare stored recordings with isolators against a baseline recording (the paper's Table 3), cached.
+
+Numerics: `havlab.signals.compare_analyses` over `services.analyse.analyse` results (the same code as
+`havlab compare`). Rows carry the recording's name and material so the table reads like the paper's.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from sqlalchemy.orm import Session
+
+from havlab.services.analyse import _channel_key, analyse
+from havlab.services.errors import InvalidInputError
+from havlab.services.recordings import get_recording
+from havlab.signals import compare_analyses, comparison_to_dict
+from havlab.store import cache
+from havlab.store.tables import RecordingRow
+
+WEIGHTINGS = ("none", "wh")
+MAX_RECORDINGS = 20
+
+
+def _label(row: RecordingRow) -> str:
+    return row.name or row.original_filename
+
+
+def _labels(rows: Sequence[RecordingRow]) -> list[str]:
+    """Row labels (recording names), made unique with the id where names repeat."""
+    names = [_label(r) for r in rows]
+    return [n if names.count(n) == 1 else f"{n} (recording {r.id})" for n, r in zip(names, rows, strict=True)]
+
+
+def compare(
+    session: Session, baseline_recording_id: int, recording_ids: Sequence[int], *, weighting: str = "none"
+) -> dict:
+    """Table 3 rows (RMS, reduction %) for `recording_ids` against the baseline, in the chosen weighting, plus
+    both weightings' values, per-band transmissibility and TR_M / TR_H per channel. 404 for unknown ids."""
+    if weighting not in WEIGHTINGS:
+        raise InvalidInputError(f"weighting must be 'none' or 'wh', got {weighting!r}", loc=["body", "weighting"])
+    if not recording_ids:
+        raise InvalidInputError("give at least one recording to compare with the baseline",
+                                loc=["body", "recording_ids"])  # fmt: skip
+    if len(recording_ids) > MAX_RECORDINGS:
+        raise InvalidInputError(f"at most {MAX_RECORDINGS} recordings per comparison, got {len(recording_ids)}",
+                                loc=["body", "recording_ids"])  # fmt: skip
+    if baseline_recording_id in recording_ids:
+        i = list(recording_ids).index(baseline_recording_id)
+        raise InvalidInputError(f"recording {baseline_recording_id} is the baseline; compare it with others",
+                                loc=["body", "recording_ids", i])  # fmt: skip
+    base_row = get_recording(session, baseline_recording_id)
+    rows = [get_recording(session, rid) for rid in recording_ids]
+    if any(r.sample_rate_hz != base_row.sample_rate_hz for r in rows):
+        bad = next(i for i, r in enumerate(rows) if r.sample_rate_hz != base_row.sample_rate_hz)
+        raise InvalidInputError(
+            f"recording {rows[bad].id} is sampled at {rows[bad].sample_rate_hz:g} Hz and the baseline at "
+            f"{base_row.sample_rate_hz:g} Hz; transmissibility needs one sample rate",
+            loc=["body", "recording_ids", bad],
+        )
+    key = cache.make_key(
+        "comparison",
+        baseline=[base_row.id, _channel_key(base_row), base_row.n_samples, _label(base_row)],
+        others=[[r.id, _channel_key(r), r.n_samples, _label(r)] for r in rows],
+        weighting=weighting,
+    )
+    hit = cache.get(session, key)
+    if hit is not None:
+        return hit
+    labels = _labels(rows)
+    base = analyse(session, base_row)
+    others = []
+    for i, r in enumerate(rows):
+        try:
+            others.append(analyse(session, r))
+        except InvalidInputError as err:
+            raise InvalidInputError(err.message, loc=["body", "recording_ids", i]) from None
+    try:
+        comp = compare_analyses(base, others, labels, baseline_label=_label(base_row))
+    except ValueError as err:
+        raise InvalidInputError(str(err), loc=["body", "recording_ids"]) from None
+    out = comparison_to_dict(comp)
+    by_label = dict(zip(labels, rows, strict=True))
+    for item in out["rows"]:
+        r = by_label[item["label"]]
+        item["recording_id"] = r.id
+        item["material"] = r.material.name if r.material else None
+        weighted = weighting == "wh"
+        item["table_rms_m_per_s2"] = item["weighted_rms_m_per_s2"] if weighted else item["rms_m_per_s2"]
+        item["table_reduction_percent"] = (
+            item["weighted_reduction_percent"] if weighted else item["reduction_percent"]
+        )
+    out["baseline"]["recording_id"] = base_row.id
+    out["baseline"]["material"] = base_row.material.name if base_row.material else None
+    out["weighting"] = weighting
+    out["a_hv_reduction_percent"] = [
+        {"recording_id": by_label[k].id, "reduction_percent": v} for k, v in out["a_hv_reduction_percent"].items()
+    ]
+    cache.put(session, key, out, kind="comparison", recording_id=base_row.id)
+    return out

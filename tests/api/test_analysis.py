@@ -1,0 +1,100 @@
+"""GET /api/recordings/{id}/analysis and /spectrum on uploaded recordings with known answers."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import plotly.graph_objects as go
+from fastapi.testclient import TestClient
+from numpy.testing import assert_allclose
+
+from havlab.signals import wh_response
+
+FS = 5120.0
+F80 = 10**1.9  # exact centre of the 80 Hz band; ISO 5349-1 Table A.2: Wh = 0.202 there
+
+
+def _sines(rms: list[float], f: float = F80, seconds: float = 4.0, fs: float = FS) -> np.ndarray:
+    t = np.arange(round(seconds * fs)) / fs
+    return np.vstack([np.sqrt(2) * r * np.sin(2 * np.pi * f * t) for r in rms])
+
+
+def test_three_axis_analysis(client: TestClient, upload_csv: Callable[..., Any]) -> None:
+    rec = upload_csv(name="tool", samples=_sines([3.0, 4.0, 12.0]), sample_rate_hz=FS)
+    r = client.get(f"/api/recordings/{rec['id']}/analysis", params={"exposure_hours": 2})
+    assert r.status_code == 200, r.text
+    d = r.json()
+    assert d["recording_id"] == rec["id"] and d["sample_rate_hz"] == FS
+    assert [c["name"] for c in d["channels"]] == ["x", "y", "z"] and [c["index"] for c in d["channels"]] == [0, 1, 2]
+    assert_allclose([c["rms_m_per_s2"] for c in d["channels"]], [3.0, 4.0, 12.0], rtol=3e-4)
+    assert_allclose([c["crest_factor"] for c in d["channels"]], np.sqrt(2), rtol=2e-3)
+    assert_allclose([c["weighted_rms_m_per_s2"] for c in d["channels"]], [0.606, 0.808, 2.424], rtol=0.01)
+    a_hv = d["a_hv_m_per_s2"]
+    assert_allclose(a_hv, 0.202 * 13.0, rtol=0.01)
+    assert_allclose(d["a8_m_per_s2"], a_hv / 2, rtol=1e-12)  # sqrt(2 h / 8 h)
+    assert_allclose(d["minutes_to_eav"], 480 * (2.5 / a_hv) ** 2, rtol=1e-12)
+    assert_allclose(d["minutes_to_elv"], 480 * (5 / a_hv) ** 2, rtol=1e-12)
+    assert_allclose(d["exposure_points"], 2 * a_hv**2 * 2, rtol=1e-12)
+    assert d["eav_m_per_s2"] == 2.5 and d["elv_m_per_s2"] == 5.0
+    assert d["above_eav"] is False and d["above_elv"] is False
+    band80 = next(b for b in d["channels"][2]["third_octave"] if b["nominal_hz"] == 80.0)
+    assert_allclose(band80["rms_m_per_s2"], 12.0, rtol=2e-3)
+    # cached answer is the same; another exposure time changes A(8) only
+    assert client.get(f"/api/recordings/{rec['id']}/analysis", params={"exposure_hours": 2}).json() == d
+    d8 = client.get(f"/api/recordings/{rec['id']}/analysis").json()
+    assert d8["exposure_hours"] == 8.0
+    assert_allclose(d8["a8_m_per_s2"], a_hv, rtol=1e-12)
+
+
+def test_low_rate_recording_has_no_weighted_values(client: TestClient, upload_csv: Callable[..., Any]) -> None:
+    rec = upload_csv(name="phone")  # 1024 Hz sines from the fixture
+    d = client.get(f"/api/recordings/{rec['id']}/analysis").json()
+    assert d["a_hv_m_per_s2"] is None and d["above_eav"] is None
+    assert all(c["weighted_rms_m_per_s2"] is None for c in d["channels"])
+    assert "1024 Hz" in d["weighting_note"]
+    assert_allclose([c["rms_m_per_s2"] for c in d["channels"]], np.array([1, 2, 3]) / np.sqrt(2), rtol=1e-3)
+
+
+def test_spectra(client: TestClient, upload_csv: Callable[..., Any]) -> None:
+    t = np.arange(round(8 * FS)) / FS
+    x = 2.0 * np.sin(2 * np.pi * 160.0 * t) + 0.5 * np.sin(2 * np.pi * 500.0 * t)  # on 1 Hz bins
+    rec = upload_csv(name="tones", samples=x[None], sample_rate_hz=FS)
+    base = f"/api/recordings/{rec['id']}/spectrum"
+    fft = client.get(base, params={"kind": "fft"}).json()
+    f, v = np.array(fft["frequencies_hz"]), np.array(fft["values"])
+    assert fft["unit"] == "m/s^2" and fft["resolution_hz"] == 1.0
+    assert_allclose(v[f == 160.0], 2.0, rtol=1e-4)  # line height = amplitude
+    assert_allclose(v[f == 500.0], 0.5, rtol=1e-4)
+    psd = client.get(base, params={"kind": "psd", "channel": "x"}).json()
+    assert psd["unit"] == "(m/s^2)^2/Hz"
+    total = np.sum(psd["values"]) * psd["resolution_hz"]
+    assert_allclose(np.sqrt(total), np.sqrt(2.0**2 / 2 + 0.5**2 / 2), rtol=1e-3)  # Parseval
+    bands = client.get(base, params={"kind": "third-octave", "weighting": "wh"}).json()
+    k160 = bands["frequencies_hz"].index(160.0)
+    # the tone sits at 160 Hz, not at the band's exact centre 158.5 Hz (Table A.2: 0.101), so use the analog Wh
+    # there (itself checked against Table A.2 in tests/signals/test_weighting.py)
+    assert_allclose(bands["values"][k160], abs(wh_response(160.0)) * 2.0 / np.sqrt(2), rtol=2e-3)
+    wide = client.get(base, params={"kind": "third-octave", "band_min_hz": 1, "band_max_hz": 2000}).json()
+    assert wide["frequencies_hz"][0] == 1.0 and wide["frequencies_hz"][-1] == 2000.0
+    fig = client.get(base, params={"kind": "psd", "format": "plotly"}).json()
+    go.Figure(fig)  # a valid Plotly figure
+    assert fig["layout"]["xaxis"]["type"] == "log"
+    go.Figure(client.get(base, params={"kind": "third-octave", "format": "plotly"}).json())
+    go.Figure(client.get(f"/api/recordings/{rec['id']}/analysis", params={"format": "plotly"}).json())
+
+
+def test_errors(client: TestClient, upload_csv: Callable[..., Any]) -> None:
+    rec = upload_csv(name="r")
+    r = client.get("/api/recordings/999/analysis")
+    assert r.status_code == 404 and "detail" in r.json()
+    r = client.get(f"/api/recordings/{rec['id']}/analysis", params={"exposure_hours": 30})
+    assert r.status_code == 422 and r.json()["errors"][0]["loc"] == ["query", "exposure_hours"]
+    r = client.get(f"/api/recordings/{rec['id']}/spectrum", params={"kind": "cepstrum"})
+    assert r.status_code == 422
+    r = client.get(f"/api/recordings/{rec['id']}/spectrum", params={"channel": "nope"})
+    assert r.status_code == 422 and "no channel 'nope'" in r.json()["detail"]
+    r = client.get(f"/api/recordings/{rec['id']}/spectrum", params={"band_min_hz": 500, "band_max_hz": 100,
+                                                                     "kind": "third-octave"})  # fmt: skip
+    assert r.status_code == 422 and "band_min_hz" in r.json()["detail"]

@@ -1,0 +1,75 @@
+"""POST /api/comparisons: the paper's Table 3 from uploaded recordings whose RMS is constructed to match it."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import plotly.graph_objects as go
+from fastapi.testclient import TestClient
+from numpy.testing import assert_allclose
+
+FS = 5120.0
+PAPER = {"without isolator": 0.9162, "silicon rubber 2 mm": 0.6063, "nitrile rubber 2 mm": 0.8138}  # Table 3
+
+
+def _sine(rms: float, f: float = 80.0, seconds: float = 4.0, fs: float = FS) -> np.ndarray:
+    t = np.arange(round(seconds * fs)) / fs
+    return (np.sqrt(2) * rms * np.sin(2 * np.pi * f * t))[None]
+
+
+def _materials(client: TestClient) -> dict[str, int]:
+    return {m["name"]: m["id"] for m in client.get("/api/materials").json()["items"]}
+
+
+def _upload_table3(client: TestClient, upload_csv: Callable[..., Any]) -> dict[str, int]:
+    mats = _materials(client)
+    ids = {"without isolator": upload_csv(name="without isolator", samples=_sine(0.9162), sample_rate_hz=FS)["id"]}
+    for name, mat in (("silicon rubber 2 mm", "Silicon rubber 2 mm"), ("nitrile rubber 2 mm", "Nitrile rubber 2 mm")):
+        ids[name] = upload_csv(name=name, samples=_sine(PAPER[name]), sample_rate_hz=FS, material_id=mats[mat])["id"]
+    return ids
+
+
+def test_paper_table3(client: TestClient, upload_csv: Callable[..., Any]) -> None:
+    ids = _upload_table3(client, upload_csv)
+    body = {"baseline_recording_id": ids["without isolator"],
+            "recording_ids": [ids["silicon rubber 2 mm"], ids["nitrile rubber 2 mm"]]}  # fmt: skip
+    r = client.post("/api/comparisons", json=body)
+    assert r.status_code == 200, r.text
+    d = r.json()
+    assert d["weighting"] == "none" and d["baseline"]["recording_id"] == ids["without isolator"]
+    assert_allclose(d["baseline"]["channels"][0]["rms_m_per_s2"], 0.9162, rtol=1e-6)
+    rows = d["rows"]
+    assert [row["label"] for row in rows] == ["silicon rubber 2 mm", "nitrile rubber 2 mm"]
+    assert [row["material"] for row in rows] == ["Silicon rubber 2 mm", "Nitrile rubber 2 mm"]
+    assert_allclose([row["table_rms_m_per_s2"] for row in rows], [0.6063, 0.8138], rtol=1e-6)
+    assert [round(row["table_reduction_percent"], 2) for row in rows] == [33.82, 11.18]
+    k80 = d["band_nominal_hz"].index(80.0)
+    assert_allclose(rows[0]["band_transmissibility"][k80], 0.6063 / 0.9162, rtol=1e-5)
+    assert rows[0]["tr_m"] is not None
+    # Wh-weighted: same single tone, so the reduction is the same; weighted RMS = Wh(80 Hz) x RMS
+    w = client.post("/api/comparisons", json={**body, "weighting": "wh"}).json()
+    assert [round(row["table_reduction_percent"], 2) for row in w["rows"]] == [33.82, 11.18]
+    assert_allclose(w["rows"][0]["table_rms_m_per_s2"], 0.6063 * 0.201, rtol=0.01)
+    fig = client.post("/api/comparisons", params={"format": "plotly"}, json=body).json()
+    go.Figure(fig)
+    assert "33.82 % reduction" in fig["data"][0]["name"]
+
+
+def test_comparison_errors(client: TestClient, upload_csv: Callable[..., Any]) -> None:
+    ids = _upload_table3(client, upload_csv)
+    base = ids["without isolator"]
+    r = client.post("/api/comparisons", json={"baseline_recording_id": base, "recording_ids": [9999]})
+    assert r.status_code == 404
+    r = client.post("/api/comparisons", json={"baseline_recording_id": base, "recording_ids": []})
+    assert r.status_code == 422
+    r = client.post("/api/comparisons", json={"baseline_recording_id": base, "recording_ids": [base]})
+    assert r.status_code == 422 and r.json()["errors"][0]["loc"] == ["body", "recording_ids", 0]
+    other_rate = upload_csv(name="1024 Hz")["id"]
+    r = client.post("/api/comparisons", json={"baseline_recording_id": base, "recording_ids": [other_rate]})
+    assert r.status_code == 422 and "1024 Hz" in r.json()["detail"]
+    silicon = ids["silicon rubber 2 mm"]
+    r = client.post("/api/comparisons", json={"baseline_recording_id": base, "recording_ids": [silicon],
+                                              "weighting": "wk"})  # fmt: skip
+    assert r.status_code == 422
