@@ -265,7 +265,9 @@ def _read_frame(stream: BinaryIO, *, start: int, name: str, delim: str, decimal:
                 dtypes: dict, skiprows: int, first_line: int) -> pd.DataFrame:
     kwargs = {"sep": r"\s+" if delim == " " else delim, "decimal": decimal, "engine": "c", "header": None,
               "names": names, "dtype": dtypes, "skiprows": skiprows, "skip_blank_lines": False,
-              "encoding": encoding, "index_col": False}
+              # the header (decoded by the sniffer) is skipped; numbers are ASCII, so UTF-8 with replacement keeps
+              # the C parser on raw bytes (a latin-1 decode would run in Python, ~2x slower)
+              "encoding": "utf-8", "encoding_errors": "replace", "index_col": False}
     try:
         return pd.read_csv(stream, **kwargs)
     except pd.errors.ParserError as exc:

@@ -314,8 +314,10 @@ def _read_segment(stream: BinaryIO, seg: _Segment, sep: str, decimal: str, x_col
         raise RecordingError(f"the X_Value heading row has {len(seg.names)} fields for {len(idx)} channels; is "
                              "the Separator declaration right?", file=name,
                              line=None if seg.data_line is None else seg.data_line - 1)
-    cols = [f"c{i}" for i in range(width)]
-    numeric = cols[:-1] if fast else [cols[i] for i in idx]  # fast: X columns too, so header text fails
+    # fast: no Comment column and X columns typed too, so a comment, a segment header or any text fails over to
+    # the general path (an inferred, nearly empty Comment column alone costs ~40 % of the parse time)
+    cols = [f"c{i}" for i in range(width - 1 if fast else width)]
+    numeric = cols if fast else [cols[i] for i in idx]
     fallback_on: tuple[type[Exception], ...] = (ValueError, TypeError) if fast else ()
     if fast:
         stream.seek(seg.data_start)
@@ -326,7 +328,7 @@ def _read_segment(stream: BinaryIO, seg: _Segment, sep: str, decimal: str, x_col
         # all fields named (no usecols): rows may omit the trailing Comment field, which pandas then fills
         df = pd.read_csv(handle, sep=sep, decimal=decimal, engine="c", header=None, names=cols,
                          dtype=dict.fromkeys(numeric, np.float64), skip_blank_lines=False, index_col=False,
-                         encoding="latin-1")
+                         encoding="utf-8", encoding_errors="replace")
     except fallback_on:
         raise _FallbackError from None
     except pd.errors.EmptyDataError:
@@ -346,6 +348,9 @@ def _read_segment(stream: BinaryIO, seg: _Segment, sep: str, decimal: str, x_col
     for k, c in enumerate(cols[i] for i in idx):
         values = df[c].to_numpy(dtype=np.float64)
         finite = np.isfinite(values)
+        if finite.all():
+            seg.columns[names[k]] = values
+            continue
         valid = np.flatnonzero(finite)
         length = int(valid[-1]) + 1 if valid.size else 0
         holes = np.flatnonzero(~finite[:length])
@@ -362,7 +367,7 @@ def _locate_bad(stream: BinaryIO, seg: _Segment, sep: str, decimal: str, cols: l
                 names: list[str], name: str) -> None:
     handle = io.BufferedReader(_Window(stream, seg.data_start, seg.data_end), 1 << 20)
     df = pd.read_csv(handle, sep=sep, engine="c", header=None, names=cols, dtype=str, skip_blank_lines=False,
-                     index_col=False, encoding="latin-1")
+                     index_col=False, encoding="utf-8", encoding_errors="replace")
     for k, i in enumerate(idx):
         col = df[cols[i]]
         text = col.str.replace(",", ".", regex=False) if decimal == "," else col
