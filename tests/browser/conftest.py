@@ -8,6 +8,7 @@ page errors and JavaScript dialogs in `page.problems`), `api_call` (JSON request
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
@@ -60,15 +61,14 @@ def _havlab_command(port: int) -> list[str]:
             "--port", str(port)]
 
 
-@pytest.fixture(scope="session")
-def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
-    """Base URL of a live server with a fresh database (shared by the browser tests of the session)."""
+@contextlib.contextmanager
+def serve(tmp: Path, **extra_env: str) -> Iterator[str]:
+    """Run `havlab serve` on a free port over a fresh SQLite file in `tmp`; yields the base URL."""
     if not (Path(CHROMIUM).exists() and shutil.which(CHROMIUM)):
         pytest.skip(f"Chromium not found at {CHROMIUM} (apt-get install chromium; scripts/test does it)")
-    tmp = tmp_path_factory.mktemp("browser-server")
     port = _free_port()
     env = {k: v for k, v in os.environ.items() if not k.startswith("HAVLAB_")}
-    env.update(HAVLAB_DATABASE_URL=f"sqlite:///{tmp / 'havlab.db'}", HAVLAB_DATA_DIR=str(tmp / "data"))
+    env.update(HAVLAB_DATABASE_URL=f"sqlite:///{tmp / 'havlab.db'}", HAVLAB_DATA_DIR=str(tmp / "data"), **extra_env)
     log = (tmp / "server.log").open("w")
     proc = subprocess.Popen(_havlab_command(port), cwd=tmp, env=env, stdout=log, stderr=subprocess.STDOUT)
     base = f"http://127.0.0.1:{port}"
@@ -97,6 +97,13 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
 
 
 @pytest.fixture(scope="session")
+def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
+    """Base URL of a live server with a fresh database (shared by the browser tests of the session)."""
+    with serve(tmp_path_factory.mktemp("browser-server")) as base:
+        yield base
+
+
+@pytest.fixture(scope="session")
 def api_call(server: str) -> Callable[..., Any]:
     """api_call(method, path, body=None) -> parsed JSON (None for 204); raises on HTTP errors."""
 
@@ -121,10 +128,9 @@ def browser(server: str) -> Iterator[Any]:
         b.close()
 
 
-@pytest.fixture
-def page(browser: Any, server: str) -> Iterator[Any]:
-    """A 1280x800 page; `page.problems` collects console errors, uncaught errors and dialogs (alert/confirm)."""
-    context = browser.new_context(viewport={"width": 1280, "height": 800}, base_url=server, accept_downloads=True)
+def new_page(browser: Any, base_url: str) -> Any:
+    """A 1280x800 page in a new context; `page.problems` collects console errors, uncaught errors and dialogs."""
+    context = browser.new_context(viewport={"width": 1280, "height": 800}, base_url=base_url, accept_downloads=True)
     pg = context.new_page()
     problems: list[str] = []
     pg.on("console", lambda m: problems.append(f"console {m.type}: {m.text}") if m.type == "error" else None)
@@ -137,8 +143,15 @@ def page(browser: Any, server: str) -> Iterator[Any]:
     pg.on("dialog", on_dialog)
     pg.problems = problems
     pg.set_default_timeout(30_000)
+    return pg
+
+
+@pytest.fixture
+def page(browser: Any, server: str) -> Iterator[Any]:
+    """A fresh page on the shared server (see new_page)."""
+    pg = new_page(browser, server)
     yield pg
-    context.close()
+    pg.context.close()
 
 
 @pytest.fixture

@@ -336,7 +336,7 @@ async function render(root, ctx) {
       { key: "max_value", label: "Max", numeric: true, render: (c) => fmt(c.max_value, c.unit) },
     ], channels.map((c, i) => ({ index: i, ...c })), { filename: `recording-${rec.id}-channels` }) : null);
 
-  replace(root, head, msg, h("section", { class: "panel", "aria-label": "Time signal" }, channelBar, timeSlot), h("div", { class: "grid-2" }, metrics, spectrum), info);
+  replace(root, head, msg, h("section", { class: "panel", "aria-label": "Time signal" }, channelBar, timeSlot), metrics, spectrum, info);
 
   let tp = null;
   function drawTime() {
