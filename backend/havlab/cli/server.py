@@ -1,9 +1,129 @@
-"""havlab sub-commands: server."""
+"""havlab sub-commands: `serve` (uvicorn), `db upgrade`, `db check`, `db current`.
+
+Settings come from HAVLAB_* environment variables (havlab.config.Settings), e.g. HAVLAB_DATABASE_URL.
+"""
 
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
+
+from havlab.cli._output import print_json
+
+if TYPE_CHECKING:
+    from havlab.config import Settings
+    from havlab.store.db import Database
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add this module's sub-commands to the `havlab` parser."""
+    p = sub.add_parser("serve", help="run the REST service and dashboard (uvicorn)")
+    p.add_argument("--host", default="127.0.0.1", help="interface to listen on (default 127.0.0.1)")
+    p.add_argument("--port", type=int, default=8000, help="TCP port (default 8000)")
+    p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    p.add_argument("--log-level", default="info", choices=["critical", "error", "warning", "info", "debug"])
+    p.set_defaults(func=_serve)
+
+    db = sub.add_parser("db", help="database schema and consistency")
+    dbsub = db.add_subparsers(dest="db_command", required=True, metavar="COMMAND")
+    up = dbsub.add_parser("upgrade", help="apply migrations (and load the seed data)")
+    up.add_argument("--revision", default="head", help="target revision (default head)")
+    up.add_argument("--json", action="store_true", help="print JSON")
+    up.set_defaults(func=_db_upgrade)
+    chk = dbsub.add_parser("check", help="every recording has all its samples; no orphans (exit 1 otherwise)")
+    chk.add_argument("--deep", action="store_true", help="also re-hash every stored original file")
+    chk.add_argument("--json", action="store_true", help="print JSON")
+    chk.set_defaults(func=_db_check)
+    cur = dbsub.add_parser("current", help="print the schema revision of the database")
+    cur.add_argument("--json", action="store_true", help="print JSON")
+    cur.set_defaults(func=_db_current)
+
+
+def _database() -> tuple[Settings, Database]:
+    from havlab.config import Settings
+    from havlab.store.db import Database
+
+    settings = Settings()
+    return settings, Database.from_url(settings.database_url)
+
+
+def _masked(url: str) -> str:
+    from sqlalchemy.engine import make_url
+
+    return make_url(url).render_as_string(hide_password=True)
+
+
+def _serve(args: argparse.Namespace) -> int:
+    import uvicorn
+
+    from havlab.services.seed import seed
+    from havlab.store.db import upgrade
+
+    if args.workers < 1:
+        raise SystemExit("havlab serve: --workers must be >= 1")
+    settings, database = _database()
+    upgrade(database.engine)  # once, before the workers start (they find the schema at head)
+    with database.write_session() as session:
+        seed(session)
+    database.dispose()
+    print(f"HAVlab on http://{args.host}:{args.port}/ (database {_masked(settings.database_url)}, "
+          f"{args.workers} worker(s))", flush=True)
+    uvicorn.run("havlab.api.app:create_app", factory=True, host=args.host, port=args.port, workers=args.workers,
+                log_level=args.log_level, timeout_graceful_shutdown=10)
+    return 0
+
+
+def _db_upgrade(args: argparse.Namespace) -> int:
+    from havlab.services.seed import seed
+    from havlab.store.db import current_revision, upgrade
+
+    settings, database = _database()
+    try:
+        upgrade(database.engine, args.revision)
+        with database.write_session() as session:
+            seed(session)
+        rev = current_revision(database.engine)
+    finally:
+        database.dispose()
+    if args.json:
+        print_json({"database": _masked(settings.database_url), "revision": rev})
+    else:
+        print(f"database {_masked(settings.database_url)} is at revision {rev}")
+    return 0
+
+
+def _db_current(args: argparse.Namespace) -> int:
+    from havlab.store.db import current_revision
+
+    settings, database = _database()
+    try:
+        rev = current_revision(database.engine)
+    finally:
+        database.dispose()
+    if args.json:
+        print_json({"database": _masked(settings.database_url), "revision": rev})
+    else:
+        print(rev or "(empty: no migrations applied)")
+    return 0
+
+
+def _db_check(args: argparse.Namespace) -> int:
+    from havlab.store.check import check
+
+    _settings, database = _database()
+    try:
+        with database.session() as session:
+            report = check(session, deep=args.deep)
+    finally:
+        database.dispose()
+    if args.json:
+        print_json({"ok": report.ok, "recordings": report.recordings, "sample_rows": report.sample_rows,
+                    "file_rows": report.file_rows, "problems": report.problems})
+    elif report.ok:
+        print(f"consistent: {report.recordings} recordings, {report.sample_rows} sample rows, "
+              f"{report.file_rows} file rows")
+    else:
+        print(f"INCONSISTENT: {len(report.problems)} problem(s) in {report.recordings} recordings")
+        for p in report.problems:
+            print(f"  - {p}")
+    return 0 if report.ok else 1
