@@ -131,17 +131,19 @@ def child(impl: str, minutes: float, repeats: int) -> None:
     x = make_samples(minutes)
     rss0 = _rss_mb()
     fn = run_havlab if impl == "havlab" else run_reference
-    times = []
+    times, cpu = [], []
     result: dict = {}
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         result = fn(x, FS)
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
     out = {
         "impl": impl,
         "minutes": minutes,
         "samples_mb": x.nbytes / 2**20,
         "time_s": statistics.median(times),
+        "cpu_s": statistics.median(cpu),
         "peak_above_samples_mb": max(0.0, _maxrss_mb() - rss0),
         "result": result,
     }
@@ -175,6 +177,8 @@ def main() -> int:
     print(f"{'':28}{'HAVlab':>12}{'scipy script':>14}{'ratio':>8}  target")
     ratio = ours["time_s"] / ref["time_s"]
     print(f"{'time [s]':28}{ours['time_s']:12.2f}{ref['time_s']:14.2f}{ratio:8.2f}  <= 1.2")
+    cpu_ratio = ours["cpu_s"] / ref["cpu_s"]
+    print(f"{'CPU time [s]':28}{ours['cpu_s']:12.2f}{ref['cpu_s']:14.2f}{cpu_ratio:8.2f}")
     mem_ratio = ours["peak_above_samples_mb"] / max(ref["peak_above_samples_mb"], 1e-9)
     mem_o, mem_r = ours["peak_above_samples_mb"], ref["peak_above_samples_mb"]
     print(f"{'peak memory above samples':28}{mem_o:10.0f}MB{mem_r:12.0f}MB{mem_ratio:8.2f}  <= 300 MB")
@@ -185,14 +189,15 @@ def main() -> int:
     ok = ratio <= 1.2 and ours["peak_above_samples_mb"] <= 300
     if args.scaling:
         print("\nscaling (HAVlab, 1 run each)")
-        print(f"{'minutes':>8}{'time [s]':>10}{'s per min':>11}{'MB above samples':>18}")
+        print(f"{'minutes':>8}{'time [s]':>10}{'CPU [s]':>9}{'CPU s/min':>11}{'MB above samples':>18}")
         per_min = []
         for m in (float(v) for v in args.scaling.split(",")):
             r = measure("havlab", m, 1)
-            per_min.append(r["time_s"] / m)
-            print(f"{m:8g}{r['time_s']:10.2f}{r['time_s'] / m:11.3f}{r['peak_above_samples_mb']:18.0f}")
+            per_min.append(r["cpu_s"] / m)
+            print(f"{m:8g}{r['time_s']:10.2f}{r['cpu_s']:9.2f}{r['cpu_s'] / m:11.3f}{r['peak_above_samples_mb']:18.0f}")
         spread = max(per_min) / min(per_min)
-        print(f"time per minute varies by {spread:.2f}x over the range (linear scaling -> ~1)")
+        print(f"CPU time per minute varies by {spread:.2f}x over the range (linear scaling -> ~1; CPU time is used "
+              "because wall time on a shared machine follows the other load)")
     print("\nresult:", "targets met" if ok else "TARGET MISSED")
     return 0 if (ok or args.smoke) else 1
 
