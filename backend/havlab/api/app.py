@@ -18,50 +18,18 @@ from havlab import __version__
 from havlab.api.deps import require_token
 from havlab.api.errors import error_body, install_error_handlers
 from havlab.api.routes import API_PREFIX, OPEN_ROUTERS, ROUTERS
+from havlab.api.schemas.common import add_common_error_responses
+from havlab.api.security import SecurityHeadersMiddleware
 from havlab.config import Settings
 from havlab.store import db as store_db
 
 log = logging.getLogger("havlab.api")
-
-#: Content-Security-Policy of the dashboard: no inline or foreign scripts (Plotly needs inline styles).
-CSP = (
-    "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; img-src 'self' data: blob:; "
-    "connect-src 'self'; worker-src 'self' blob:; object-src 'none'; base-uri 'self'; frame-ancestors 'none'"
-)
-#: The OpenAPI pages load Swagger UI / ReDoc from their CDN and use an inline script: no CSP there.
-NO_CSP_PATHS = ("/docs", "/redoc")
-
 
 def plotly_js_path() -> Path:
     """plotly.min.js shipped inside the installed `plotly` Python package (no CDN)."""
     import plotly
 
     return Path(plotly.__file__).resolve().parent / "package_data" / "plotly.min.js"
-
-
-class SecurityHeadersMiddleware:
-    """Adds nosniff, referrer policy and (outside /docs) the CSP to every HTTP response (pure ASGI)."""
-
-    def __init__(self, app: Any) -> None:
-        self.app = app
-
-    async def __call__(self, scope: dict[str, Any], receive: Any, send: Any) -> None:
-        if scope["type"] != "http":
-            await self.app(scope, receive, send)
-            return
-        with_csp = not str(scope.get("path", "")).startswith(NO_CSP_PATHS)
-
-        async def send_with_headers(message: dict[str, Any]) -> None:
-            if message["type"] == "http.response.start":
-                headers = list(message.get("headers", []))
-                headers.append((b"x-content-type-options", b"nosniff"))
-                headers.append((b"referrer-policy", b"same-origin"))
-                if with_csp:
-                    headers.append((b"content-security-policy", CSP.encode()))
-                message["headers"] = headers
-            await send(message)
-
-        await self.app(scope, receive, send_with_headers)
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:
@@ -87,6 +55,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.include_router(router, prefix=API_PREFIX)
     for router in ROUTERS:
         app.include_router(router, prefix=API_PREFIX, dependencies=[Depends(require_token)])
+
+    default_openapi = app.openapi
+    app.openapi = lambda: add_common_error_responses(default_openapi(), API_PREFIX)  # type: ignore[method-assign]
 
     plotly_js = plotly_js_path()
 

@@ -13,6 +13,7 @@ from typing import Annotated
 from fastapi import Depends, Path, Request
 from sqlalchemy.orm import Session
 
+from havlab.api.schemas.common import MAX_ID
 from havlab.config import Settings
 from havlab.services.errors import UnauthorizedError
 from havlab.store.db import Database
@@ -43,19 +44,19 @@ DatabaseDep = Annotated[Database, Depends(get_database)]
 SessionDep = Annotated[Session, Depends(get_session)]
 
 
-def get_recording(session: SessionDep, recording_id: Annotated[int, Path(ge=1)]) -> RecordingRow:
+def get_recording(session: SessionDep, recording_id: Annotated[int, Path(ge=1, le=MAX_ID)]) -> RecordingRow:
     from havlab.services import recordings
 
     return recordings.get_recording(session, recording_id)
 
 
-def get_material(session: SessionDep, material_id: Annotated[int, Path(ge=1)]) -> Material:
+def get_material(session: SessionDep, material_id: Annotated[int, Path(ge=1, le=MAX_ID)]) -> Material:
     from havlab.services import materials
 
     return materials.get_material(session, material_id)
 
 
-def get_parameter_set(session: SessionDep, parameter_set_id: Annotated[int, Path(ge=1)]) -> ParameterSetRow:
+def get_parameter_set(session: SessionDep, parameter_set_id: Annotated[int, Path(ge=1, le=MAX_ID)]) -> ParameterSetRow:
     from havlab.services import parameter_sets
 
     return parameter_sets.get_parameter_set(session, parameter_set_id)

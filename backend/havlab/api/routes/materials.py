@@ -7,7 +7,7 @@ from typing import Annotated
 from fastapi import APIRouter, Query, Response, status
 
 from havlab.api.deps import MaterialDep, SessionDep
-from havlab.api.schemas.common import MAX_LIMIT, Page, error_responses
+from havlab.api.schemas.common import MAX_ID, MAX_LIMIT, Page, error_responses
 from havlab.api.schemas.materials import MaterialCreate, MaterialPublic, MaterialUpdate
 from havlab.services import materials as svc
 from havlab.store.tables import Material
@@ -25,7 +25,7 @@ def list_materials(
     q: Annotated[str | None, Query(max_length=200, description="part of the name (case-insensitive)")] = None,
     sort: Annotated[str, Query(description="id, name or created_at; prefix '-' for descending")] = "name",
     limit: Annotated[int, Query(ge=1, le=MAX_LIMIT)] = 100,
-    offset: Annotated[int, Query(ge=0)] = 0,
+    offset: Annotated[int, Query(ge=0, le=MAX_ID)] = 0,
 ) -> Page[MaterialPublic]:
     rows, total = svc.list_materials(session, q=q, sort=sort, limit=limit, offset=offset)
     counts = svc.recording_counts(session, [r.id for r in rows])

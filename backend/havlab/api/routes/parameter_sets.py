@@ -7,7 +7,7 @@ from typing import Annotated
 from fastapi import APIRouter, Query, Response, status
 
 from havlab.api.deps import ParameterSetDep, SessionDep
-from havlab.api.schemas.common import MAX_LIMIT, Page, error_responses
+from havlab.api.schemas.common import MAX_ID, MAX_LIMIT, Page, error_responses
 from havlab.api.schemas.parameter_sets import ParameterSetCreate, ParameterSetPublic, ParameterSetUpdate
 from havlab.services import parameter_sets as svc
 from havlab.store.tables import ParameterSetRow
@@ -28,7 +28,7 @@ def list_parameter_sets(
     preset: Annotated[bool | None, Query(description="only presets (true) or only user sets (false)")] = None,
     sort: Annotated[str, Query(description="id, name or created_at; prefix '-' for descending")] = "id",
     limit: Annotated[int, Query(ge=1, le=MAX_LIMIT)] = 100,
-    offset: Annotated[int, Query(ge=0)] = 0,
+    offset: Annotated[int, Query(ge=0, le=MAX_ID)] = 0,
 ) -> Page[ParameterSetPublic]:
     rows, total = svc.list_parameter_sets(session, preset=preset, sort=sort, limit=limit, offset=offset)
     return Page[ParameterSetPublic](items=[_public(r) for r in rows], total=total, limit=limit, offset=offset)

@@ -14,7 +14,7 @@ from fastapi.responses import JSONResponse, StreamingResponse
 from pydantic import ValidationError
 
 from havlab.api.deps import DatabaseDep, RecordingDep, SessionDep, SettingsDep
-from havlab.api.schemas.common import MAX_LIMIT, Page, error_responses
+from havlab.api.schemas.common import MAX_ID, MAX_LIMIT, Page, error_responses
 from havlab.api.schemas.recordings import (
     MAX_POINTS,
     ChannelPublic,
@@ -78,14 +78,14 @@ async def upload_recording(request: Request, session: SessionDep, settings: Sett
 @router.get("", response_model=Page[RecordingPublic])
 def list_recordings(
     session: SessionDep,
-    material_id: Annotated[int | None, Query(ge=1, description="only recordings with this material")] = None,
+    material_id: Annotated[int | None, Query(ge=1, le=MAX_ID, description="only recordings with this material")] = None,
     bare: Annotated[bool | None, Query(description="true: only bare-handle recordings; false: only with one")] = None,
     q: Annotated[str | None, Query(max_length=300, description="part of the name (case-insensitive)")] = None,
     source_format: Annotated[str | None, Query(pattern="^(csv|lvm|tdms)$")] = None,
     sort: Annotated[str, Query(description="id, name, created_at, duration_s, sample_rate_hz, speed_kmh; '-' = "
                                            "descending")] = "-created_at",
     limit: Annotated[int, Query(ge=1, le=MAX_LIMIT)] = 100,
-    offset: Annotated[int, Query(ge=0)] = 0,
+    offset: Annotated[int, Query(ge=0, le=MAX_ID)] = 0,
 ) -> Page[RecordingPublic]:
     rows, total = svc.list_recordings(session, material_id=material_id, bare=bare, q=q, source_format=source_format,
                                       sort=sort, limit=limit, offset=offset)

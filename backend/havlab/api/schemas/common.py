@@ -10,6 +10,9 @@ T = TypeVar("T")
 
 #: Largest `limit` of a list request.
 MAX_LIMIT = 1000
+#: Largest id or offset accepted (PostgreSQL INTEGER; larger values cannot name a stored row and would
+#: overflow the database driver: a 500 found by the fuzzer, tests/reliability/test_fuzz.py).
+MAX_ID = 2**31 - 1
 
 
 class Page(BaseModel, Generic[T]):
@@ -59,3 +62,30 @@ def error_responses(*codes: int) -> dict[int | str, dict[str, Any]]:
         503: "Database busy, retry",
     }
     return {c: {"model": ErrorBody, "description": text.get(c, "Error")} for c in codes}
+
+
+def add_common_error_responses(openapi: dict[str, Any], prefix: str = "/api") -> dict[str, Any]:
+    """Document, on every operation under `prefix`, the errors any of them can return: 503 (SQLite busy,
+    retry), and 400 (a body that cannot be parsed at all, e.g. not JSON) where the operation takes a body.
+
+    One central pass instead of repeating these codes in every route (issue 8: every status code an operation
+    can return is in the schema). The `ErrorBody` schema is referenced, so it must be in the components.
+    """
+    ref = {"$ref": "#/components/schemas/ErrorBody"}
+    openapi.setdefault("components", {}).setdefault("schemas", {}).setdefault(
+        "ErrorBody", ErrorBody.model_json_schema(ref_template="#/components/schemas/{model}"))
+    defs = openapi["components"]["schemas"]["ErrorBody"].pop("$defs", {})
+    for name, schema in defs.items():
+        openapi["components"]["schemas"].setdefault(name, schema)
+    codes = {400: "Bad request (the body cannot be parsed)", 503: "Database busy, retry"}
+    for path, item in openapi.get("paths", {}).items():
+        if not path.startswith(prefix):
+            continue
+        for method, op in item.items():
+            if method not in ("get", "post", "put", "patch", "delete"):
+                continue
+            wanted = [503] + ([400] if "requestBody" in op else [])
+            for code in wanted:
+                op.setdefault("responses", {}).setdefault(str(code), {
+                    "description": codes[code], "content": {"application/json": {"schema": ref}}})
+    return openapi

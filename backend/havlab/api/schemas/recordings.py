@@ -7,7 +7,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, StringConstraints, model_validator
 
-from havlab.api.schemas.common import OrmModel
+from havlab.api.schemas.common import MAX_ID, OrmModel
 
 Text300 = Annotated[str, StringConstraints(strip_whitespace=True, max_length=300)]
 Name = Annotated[str, StringConstraints(strip_whitespace=True, min_length=1, max_length=300)]
@@ -22,7 +22,8 @@ class RecordingUploadForm(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     name: Name | None = Field(default=None, description="default: the file name without extension")
-    material_id: int | None = Field(default=None, ge=1, description="material on the handle; empty: bare handle")
+    material_id: int | None = Field(default=None, ge=1, le=MAX_ID,
+                                    description="material on the handle; empty: bare handle")
     sample_rate_hz: float | None = Field(
         default=None, gt=0, allow_inf_nan=False, description="needed for CSV without time column [Hz]"
     )
@@ -51,7 +52,7 @@ class RecordingUpdate(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     name: Name | None = None
-    material_id: int | None = Field(default=None, ge=1)
+    material_id: int | None = Field(default=None, ge=1, le=MAX_ID)
     vehicle_or_tool: Text300 | None = None
     speed_kmh: float | None = Field(default=None, ge=0, allow_inf_nan=False)
     surface: Text300 | None = None

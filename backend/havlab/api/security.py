@@ -1,0 +1,75 @@
+"""Browser-facing security of the service: response headers (CSP, nosniff, framing, referrer) and token checks.
+
+The Content-Security-Policy forbids inline and foreign scripts: the dashboard is ES modules from `/` and
+Plotly.js from `/vendor/plotly.min.js`, nothing else runs. Plotly.js needs, besides `script-src 'self'`:
+inline styles (it sets `style` attributes and injects a <style> element: `style-src 'unsafe-inline'`),
+`data:`/`blob:` images (mode-bar icons, PNG snapshots) and `blob:` workers (none today, harmless).
+"""
+
+from __future__ import annotations
+
+import hmac
+from typing import Any
+
+#: Content-Security-Policy of the dashboard and the API answers.
+CSP = (
+    "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; img-src 'self' data: blob:; "
+    "font-src 'self' data:; connect-src 'self'; worker-src 'self' blob:; object-src 'none'; base-uri 'self'; "
+    "form-action 'self'; frame-ancestors 'none'"
+)
+#: The OpenAPI pages load Swagger UI / ReDoc with an inline script: no CSP there (they show no user data
+#: as HTML; every user text reaches them as JSON).
+NO_CSP_PATHS = ("/docs", "/redoc")
+
+SECURITY_HEADERS: tuple[tuple[bytes, bytes], ...] = (
+    (b"x-content-type-options", b"nosniff"),
+    (b"referrer-policy", b"same-origin"),
+    (b"x-frame-options", b"DENY"),
+    (b"cross-origin-opener-policy", b"same-origin"),
+)
+
+
+class SecurityHeadersMiddleware:
+    """Adds nosniff, referrer policy, framing denial and (outside /docs) the CSP to every HTTP response.
+
+    Pure ASGI (no BaseHTTPMiddleware), so streamed downloads stay streamed.
+    """
+
+    def __init__(self, app: Any) -> None:
+        self.app = app
+
+    async def __call__(self, scope: dict[str, Any], receive: Any, send: Any) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        with_csp = not str(scope.get("path", "")).startswith(NO_CSP_PATHS)
+
+        async def send_with_headers(message: dict[str, Any]) -> None:
+            if message["type"] == "http.response.start":
+                headers = [h for h in message.get("headers", []) if h[0].lower() not in _OURS]
+                headers.extend(SECURITY_HEADERS)
+                if with_csp:
+                    headers.append((b"content-security-policy", CSP.encode()))
+                message["headers"] = headers
+            await send(message)
+
+        await self.app(scope, receive, send_with_headers)
+
+
+_OURS = frozenset({name for name, _ in SECURITY_HEADERS} | {b"content-security-policy"})
+
+
+def bearer_token(authorization: str | None) -> str | None:
+    """The token of an `Authorization: Bearer <token>` header value (None when absent or another scheme)."""
+    scheme, _, token = (authorization or "").strip().partition(" ")
+    if scheme.lower() != "bearer" or not token.strip():
+        return None
+    return token.strip()
+
+
+def token_matches(given: str | None, expected: str) -> bool:
+    """True when `given` equals `expected`, compared in constant time (hmac.compare_digest on UTF-8 bytes)."""
+    if given is None:
+        hmac.compare_digest(b"", expected.encode())  # same work whether or not a token was sent
+        return False
+    return hmac.compare_digest(given.encode(), expected.encode())

@@ -1,0 +1,173 @@
+"""A real HAVlab server in a subprocess (free port, its own data folder and SQLite file) for reliability tests.
+
+`havlab serve` when the CLI has it, otherwise uvicorn on `havlab.api.app:create_app` (the same factory).
+The server can be stopped politely (SIGTERM) or killed (SIGKILL) and started again on the same data.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import io
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Iterator, Mapping
+from pathlib import Path
+from typing import Any
+
+import httpx
+import numpy as np
+
+REPO_ROOT = Path(__file__).resolve().parents[2]
+HAVLAB_BIN = Path(sys.executable).with_name("havlab")
+
+
+def free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _cli_has_serve() -> bool:
+    import argparse
+
+    from havlab.cli import build_parser
+
+    for action in build_parser()._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            return "serve" in action.choices
+    return False
+
+
+def serve_command(port: int) -> list[str]:
+    """The command line that serves HAVlab on 127.0.0.1:`port` with one worker."""
+    if HAVLAB_BIN.exists() and _cli_has_serve():
+        return [str(HAVLAB_BIN), "serve", "--host", "127.0.0.1", "--port", str(port)]
+    return [sys.executable, "-m", "uvicorn", "--factory", "havlab.api.app:create_app", "--host", "127.0.0.1",
+            "--port", str(port), "--log-level", "warning"]
+
+
+class LiveServer:
+    """`havlab serve` on a free port with HAVLAB_DATA_DIR=`root/data` and TMPDIR=`root/tmp`."""
+
+    def __init__(self, root: Path, env: Mapping[str, str] | None = None) -> None:
+        self.root = root
+        self.data_dir = root / "data"
+        self.tmp_dir = root / "tmp"
+        self.data_dir.mkdir(parents=True, exist_ok=True)
+        self.tmp_dir.mkdir(parents=True, exist_ok=True)
+        self.extra_env = dict(env or {})
+        self.port = free_port()
+        self.proc: subprocess.Popen[bytes] | None = None
+        self.log_path = root / "server.log"
+        self.starts = 0
+
+    @property
+    def url(self) -> str:
+        return f"http://127.0.0.1:{self.port}"
+
+    @property
+    def database_url(self) -> str:
+        return f"sqlite:///{self.data_dir / 'havlab.db'}"
+
+    def env(self) -> dict[str, str]:
+        env = {k: v for k, v in os.environ.items() if not k.startswith("HAVLAB_")}
+        env.update({"HAVLAB_DATA_DIR": str(self.data_dir), "TMPDIR": str(self.tmp_dir), "PYTHONUNBUFFERED": "1"})
+        env.update(self.extra_env)
+        return env
+
+    def start(self, timeout_s: float = 60.0) -> None:
+        assert self.proc is None or self.proc.poll() is not None, "server already running"
+        log = open(self.log_path, "ab")  # noqa: SIM115 (kept open by the child)
+        self.proc = subprocess.Popen(serve_command(self.port), cwd=self.root, env=self.env(), stdout=log,
+                                     stderr=subprocess.STDOUT, start_new_session=True)
+        log.close()
+        self.starts += 1
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if self.proc.poll() is not None:
+                raise RuntimeError(f"server exited with {self.proc.returncode}:\n{self.log_tail()}")
+            with contextlib.suppress(httpx.HTTPError):
+                if httpx.get(f"{self.url}/api/health", timeout=2).status_code == 200:
+                    return
+            time.sleep(0.05)
+        self.kill()
+        raise RuntimeError(f"server did not answer within {timeout_s} s:\n{self.log_tail()}")
+
+    def kill(self, sig: int = signal.SIGKILL) -> None:
+        """Send `sig` to the server's process group and wait for it to end."""
+        if self.proc is None or self.proc.poll() is not None:
+            return
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(self.proc.pid, sig)
+        try:
+            self.proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(self.proc.pid, signal.SIGKILL)
+            self.proc.wait(timeout=20)
+
+    def stop(self) -> None:
+        self.kill(signal.SIGTERM)
+
+    def log_tail(self, n: int = 4000) -> str:
+        try:
+            return self.log_path.read_text(errors="replace")[-n:]
+        except FileNotFoundError:
+            return ""
+
+    def client(self, **kwargs: Any) -> httpx.Client:
+        kwargs.setdefault("timeout", 60)
+        return httpx.Client(base_url=self.url, **kwargs)
+
+
+@contextlib.contextmanager
+def running(root: Path, env: Mapping[str, str] | None = None) -> Iterator[LiveServer]:
+    server = LiveServer(root, env)
+    server.start()
+    try:
+        yield server
+    finally:
+        server.kill()
+
+
+# ---- recordings for the tests ---------------------------------------------------------------------------------
+
+def csv_bytes(n: int = 2048, fs: float = 1024.0, seed: int = 0, names: tuple[str, ...] = ("x", "y", "z")) -> bytes:
+    """A CSV recording: time column + one m/s^2 column per name, random-phase sines (float32-exact values)."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) / fs
+    cols = [(i + 1) * np.sin(2 * np.pi * (10 + 7 * i) * t + rng.uniform(0, 2 * np.pi)) for i in range(len(names))]
+    data = np.column_stack([t, *[c.astype(np.float32) for c in cols]])
+    buf = io.StringIO()
+    header = ",".join(["time [s]", *(f"{nm} [m/s^2]" for nm in names)])
+    np.savetxt(buf, data, delimiter=",", fmt=["%.17g"] + ["%.9g"] * len(names), header=header, comments="")
+    return buf.getvalue().encode()
+
+
+def sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def upload(client: httpx.Client, body: bytes, filename: str = "ride.csv", **fields: Any) -> httpx.Response:
+    data = {k: str(v) for k, v in fields.items() if v is not None}
+    return client.post("/api/recordings", files={"file": (filename, body, "text/csv")}, data=data)
+
+
+def stored_file_sha256(client: httpx.Client, recording_id: int) -> str:
+    r = client.get(f"/api/recordings/{recording_id}/file")
+    r.raise_for_status()
+    return sha256(r.content)
+
+
+def stored_samples(client: httpx.Client, recording_id: int, channel: int, n: int) -> np.ndarray:
+    """All `n` samples of one channel at full resolution (n <= the samples endpoint's max_points)."""
+    r = client.get(f"/api/recordings/{recording_id}/samples", params={"channel": channel, "max_points": max(n, 4)})
+    r.raise_for_status()
+    body = r.json()
+    assert body["mode"] == "raw", body["mode"]
+    return np.asarray(body["values"], dtype=float)

@@ -1,0 +1,104 @@
+"""Issue 8.1: schemathesis over every operation of the live OpenAPI schema of a running `havlab serve`.
+
+Every operation gets up to MAX_EXAMPLES generated cases (valid and invalid inputs); each response must not be a
+5xx, must have a status code documented for the operation, and must match the documented schema and content
+type (schemathesis' default checks). `test_enough_cases` then asserts that at least MIN_CASES were sent in all
+and that every operation of the schema was exercised.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import Counter
+from collections.abc import Iterator
+
+import httpx
+import pytest
+import schemathesis
+from hypothesis import HealthCheck, Phase, given, settings
+from hypothesis.errors import Unsatisfiable
+from schemathesis import GenerationMode
+from schemathesis.core.failures import FailureGroup
+from schemathesis.specs.openapi.checks import positive_data_acceptance
+
+from tests.reliability.server import LiveServer, csv_bytes, upload
+
+pytestmark = pytest.mark.slow
+
+MAX_EXAMPLES = 60
+#: "schema-valid request rejected" (ST202) is not checked: a 422 for input that the JSON schema cannot express
+#: as invalid (arrays of unequal length, a file that is not a recording, an unknown sort field) is a documented
+#: answer, not a broken one; every other default check (5xx, undocumented status, response schema, content
+#: type, headers, negative data accepted) is.
+EXCLUDED_CHECKS = [positive_data_acceptance]
+MIN_CASES = 1000
+#: cases sent per operation ("METHOD /path"), filled by test_api, checked by test_enough_cases
+CASES: Counter[str] = Counter()
+STATUS: Counter[int] = Counter()
+
+
+@pytest.fixture(scope="module")
+def fuzz_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveServer]:
+    server = LiveServer(tmp_path_factory.mktemp("fuzz"))
+    server.start()
+    try:
+        with server.client() as c:  # something for the recording and analysis operations to find
+            for i in range(3):
+                assert upload(c, csv_bytes(n=1024, seed=i), filename=f"seed-{i}.csv", name=f"seed {i}").status_code \
+                    == 201
+        yield server
+    finally:
+        server.kill()
+
+
+@pytest.fixture(scope="module")
+def api_schema(fuzz_server: LiveServer) -> schemathesis.BaseSchema:
+    return schemathesis.openapi.from_url(f"{fuzz_server.url}/openapi.json")
+
+
+def _fuzz(operation: schemathesis.APIOperation, base_url: str, mode: GenerationMode, n: int) -> list[str]:
+    """Send up to `n` generated cases of `mode` to `operation`; the failed checks, one line each."""
+    label = f"{operation.method.upper()} {operation.path}"
+    failures: list[str] = []
+
+    @given(case=operation.as_strategy(generation_mode=mode))
+    @settings(max_examples=n, deadline=None, database=None, derandomize=True, phases=[Phase.generate],
+              suppress_health_check=list(HealthCheck))
+    def run(case: schemathesis.Case) -> None:
+        response = case.call(base_url=base_url, timeout=30)
+        CASES[label] += 1
+        STATUS[response.status_code] += 1
+        try:
+            case.validate_response(response, excluded_checks=EXCLUDED_CHECKS)
+        except (AssertionError, FailureGroup) as exc:  # every failed check is collected, so one run shows all of them
+            if len(failures) < 3:
+                failures.append(f"{label} [{mode}] -> {response.status_code}: {exc}\n  {case.as_curl_command()}")
+
+    try:
+        run()
+    except Unsatisfiable:  # nothing to make invalid (e.g. GET /api/health has no inputs)
+        assert mode is GenerationMode.NEGATIVE, label
+    return failures
+
+
+def test_fuzz_every_operation(api_schema: schemathesis.BaseSchema, fuzz_server: LiveServer) -> None:
+    """Every operation, valid and invalid inputs: no 5xx, documented status codes, responses match the schema;
+    at least MIN_CASES cases in all and the server still healthy afterwards."""
+    started = time.monotonic()
+    operations = [r.ok() for r in api_schema.get_all_operations()]
+    failures: list[str] = []
+    for op in operations:
+        for mode in (GenerationMode.POSITIVE, GenerationMode.NEGATIVE):
+            failures += _fuzz(op, fuzz_server.url, mode, MAX_EXAMPLES // 2)
+    elapsed = time.monotonic() - started
+    total = sum(CASES.values())
+    print(f"\nfuzz: {total} cases over {len(operations)} operations in {elapsed:.0f} s; statuses {dict(STATUS)}")
+    for f in failures:
+        print(f)
+    assert not failures, f"{len(failures)} failed checks (printed above)"
+    missing = {f"{op.method.upper()} {op.path}" for op in operations} - set(CASES)
+    assert not missing, f"operations never fuzzed: {sorted(missing)}"
+    assert total >= MIN_CASES, f"only {total} cases: {dict(CASES)}"
+    assert not [s for s in STATUS if s >= 500]
+    assert httpx.get(f"{fuzz_server.url}/api/health").status_code == 200
+    assert "Traceback" not in fuzz_server.log_tail(1_000_000)
