@@ -57,7 +57,7 @@ async function render(root, ctx) {
     h("p", { class: "lead", text: "Pick a bare-handle ride as the baseline and rides with isolators made under the same conditions. The reduction is (1 − RMS_with / RMS_without) × 100 %, as in the paper's Table 3." })));
   const pickPanel = h("section", { class: "panel", "aria-label": "Rides to compare" }, loading("Loading recordings…"));
   const results = h("div", { class: "stack", id: "compare-results" });
-  append(root, head, h("div", { class: "grid-side" }, pickPanel, results));
+  append(root, head, pickPanel, results);
 
   let recordings = [];
   let materials = [];
@@ -103,7 +103,10 @@ async function render(root, ctx) {
   });
   const runBtn = h("button", { type: "submit", class: "btn btn-primary", id: "run-compare", text: "Compare" });
   const msg = h("div", { "aria-live": "polite" });
-  const form = h("form", { novalidate: true }, field("Baseline (bare handle)", baseSelect), h("div", { class: "field" }, h("span", { class: "field-label", text: "Rides with isolators" }), list), wGroup, msg, h("div", { class: "form-actions" }, runBtn));
+  const form = h("form", { novalidate: true, class: "compare-form" },
+    h("div", { class: "compare-pick" },
+      h("div", {}, field("Baseline (bare handle)", baseSelect), wGroup, msg, h("div", { class: "form-actions" }, runBtn)),
+      h("div", { class: "field" }, h("span", { class: "field-label", text: "Rides with isolators (same conditions)" }), list)));
   replace(pickPanel, h("h2", { text: "Rides" }), form);
 
   async function run() {

@@ -251,7 +251,7 @@ function renderMetrics(ans, hours, recId) {
     { key: "a_hw", label: "a_hw (Wh RMS)", unit: "m/s^2", numeric: true, value: ahw, render: (c) => num(ahw(c)) },
     { key: "wpeak", label: "Wh peak", unit: "m/s^2", numeric: true, value: (c) => metricsValue(c, "weighted_peak_m_per_s2"), render: (c) => num(metricsValue(c, "weighted_peak_m_per_s2")) },
     { key: "wcrest", label: "Wh crest factor", unit: "1", numeric: true, value: (c) => metricsValue(c, "weighted_crest_factor"), render: (c) => num(metricsValue(c, "weighted_crest_factor"), 3) },
-    { key: "a8axis", label: `A(8) this axis alone, ${num(hours)} h`, unit: "m/s^2", numeric: true, value: (c) => singleAxisA8(ahw(c), hours), render: (c) => num(singleAxisA8(ahw(c), hours)), cellClass: (c) => exposureClass(singleAxisA8(ahw(c), hours)) },
+    { key: "a8axis", label: "A(8) axis alone", unit: "m/s^2", numeric: true, value: (c) => singleAxisA8(ahw(c), hours), render: (c) => num(singleAxisA8(ahw(c), hours)), cellClass: (c) => exposureClass(singleAxisA8(ahw(c), hours)) },
   ];
   out.appendChild(dataTable(columns, channels, { filename: `recording-${recId}-metrics` }));
   const skipped = ans.skipped_channels || {};
