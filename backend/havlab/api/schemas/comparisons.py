@@ -2,16 +2,21 @@
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, Field
+
+from havlab.api.schemas.common import MAX_ID
+
+#: A recording id (larger ones cannot exist and would overflow the database driver).
+RecordingId = Annotated[int, Field(ge=1, le=MAX_ID)]
 
 
 class ComparisonCreate(BaseModel):
     """A baseline (bare handle) and the recordings with isolators to compare with it."""
 
-    baseline_recording_id: int = Field(ge=1)
-    recording_ids: list[int] = Field(min_length=1, max_length=20, description="recordings with isolators")
+    baseline_recording_id: RecordingId
+    recording_ids: list[RecordingId] = Field(min_length=1, max_length=20, description="recordings with isolators")
     weighting: Literal["none", "wh"] = Field(
         default="none", description='which RMS the Table 3 columns use: "none" (the paper\'s) or "wh" (ISO 5349-1)'
     )
