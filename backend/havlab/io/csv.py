@@ -53,10 +53,10 @@ def read_csv(path: str | Path, *, sample_rate_hz: float | None = None, sensitivi
     except OSError as exc:
         raise RecordingError(f"cannot open the file ({exc.strerror})", file=name or str(p)) from None
     with fh:
-        return parse_csv(fh, name=name or str(p), sample_rate_hz=sample_rate_hz,
-                         sensitivity_mv_per_g=sensitivity_mv_per_g,
-                         sensitivity_mv_per_m_per_s2=sensitivity_mv_per_m_per_s2, remove_dc=remove_dc,
-                         resample=resample)
+        return _parse(fh, p, name=name or str(p), sample_rate_hz=sample_rate_hz,
+                      sensitivity_mv_per_g=sensitivity_mv_per_g,
+                      sensitivity_mv_per_m_per_s2=sensitivity_mv_per_m_per_s2, remove_dc=remove_dc,
+                      resample=resample)
 
 
 def parse_csv(stream: BinaryIO, *, name: str = "<stream>", sample_rate_hz: float | None = None,
@@ -71,6 +71,14 @@ def parse_csv(stream: BinaryIO, *, name: str = "<stream>", sample_rate_hz: float
     Metadata keys: "delimiter", "decimal", "time_column", "time_unit", "header_line", "first_data_line",
     "start_clock" (wall-clock time of the first row, when the time column is a clock).
     """
+    return _parse(stream, None, name=name, sample_rate_hz=sample_rate_hz, sensitivity_mv_per_g=sensitivity_mv_per_g,
+                  sensitivity_mv_per_m_per_s2=sensitivity_mv_per_m_per_s2, remove_dc=remove_dc, resample=resample)
+
+
+def _parse(stream: BinaryIO, path: Path | None, *, name: str, sample_rate_hz: float | None,
+           sensitivity_mv_per_g: float | None, sensitivity_mv_per_m_per_s2: float | None, remove_dc: bool,
+           resample: bool) -> Recording:
+    """`parse_csv` body; with `path`, pandas reads the file by name (its C reader; ~15 % faster than a handle)."""
     if sample_rate_hz is not None and not (np.isfinite(sample_rate_hz) and sample_rate_hz > 0):
         raise RecordingError(f"sample_rate_hz must be a positive number of Hz, not {sample_rate_hz}", file=name)
     start = stream.tell()
@@ -79,8 +87,10 @@ def parse_csv(stream: BinaryIO, *, name: str = "<stream>", sample_rate_hz: float
     if fmt != "csv":
         raise RecordingError(f"this is a {fmt.upper()} file, not a delimited-text table", file=name)
     at_eof = len(head) < HEAD_BYTES
-    lines = text.split("\n")
-    if not at_eof:
+    lines = text.split("\n", _SAMPLE_LINES + 64)  # the sniffer looks at the first lines only
+    if len(lines) == _SAMPLE_LINES + 65:
+        lines = lines[:-1]
+    elif not at_eof:
         if len(lines) == 1:
             raise RecordingError(f"the first line is longer than {HEAD_BYTES // 1024} KiB: not a recording table",
                                  file=name, line=1)
@@ -109,7 +119,7 @@ def parse_csv(stream: BinaryIO, *, name: str = "<stream>", sample_rate_hz: float
 
     dtypes = {n: (str if (i == time_idx and time_kind != "number") else np.float64) for i, n in enumerate(names)}
     stream.seek(start)
-    df = _read_frame(stream, start=start, name=name, delim=delim, decimal=decimal, encoding=encoding, names=names,
+    df = _read_frame(stream, path, start=start, name=name, delim=delim, decimal=decimal, encoding=encoding, names=names,
                      dtypes=dtypes, skiprows=first_line - 1, first_line=first_line)
     if _TRAILING in names:
         extra = df[_TRAILING]
@@ -261,15 +271,15 @@ def _detect_decimal(rows: list[list[str]], delim: str, time_idx: int | None) -> 
     return "," if comma and not dot else "."
 
 
-def _read_frame(stream: BinaryIO, *, start: int, name: str, delim: str, decimal: str, encoding: str, names: list[str],
-                dtypes: dict, skiprows: int, first_line: int) -> pd.DataFrame:
+def _read_frame(stream: BinaryIO, path: Path | None, *, start: int, name: str, delim: str, decimal: str,
+                encoding: str, names: list[str], dtypes: dict, skiprows: int, first_line: int) -> pd.DataFrame:
     kwargs = {"sep": r"\s+" if delim == " " else delim, "decimal": decimal, "engine": "c", "header": None,
               "names": names, "dtype": dtypes, "skiprows": skiprows, "skip_blank_lines": False,
               # the header (decoded by the sniffer) is skipped; numbers are ASCII, so UTF-8 with replacement keeps
               # the C parser on raw bytes (a latin-1 decode would run in Python, ~2x slower)
               "encoding": "utf-8", "encoding_errors": "replace", "index_col": False}
     try:
-        return pd.read_csv(stream, **kwargs)
+        return pd.read_csv(path if path is not None and start == 0 else stream, **kwargs)
     except pd.errors.ParserError as exc:
         m = _PANDAS_FIELDS.search(str(exc))
         if m:
@@ -315,12 +325,11 @@ def _strip_trailing_blank(df: pd.DataFrame) -> int:
 
 def _check_finite(df: pd.DataFrame, numeric: list[str], name: str, first_line: int) -> None:
     values = {n: df[n].to_numpy(dtype=np.float64) for n in numeric}
-    bad_rows = None
-    for arr in values.values():
-        b = ~np.isfinite(arr)
-        bad_rows = b if bad_rows is None else (bad_rows | b)
-    if bad_rows is None or not bad_rows.any():
+    if all(np.isfinite(a).all() for a in values.values()):
         return
+    bad_rows = np.zeros(len(df), dtype=bool)
+    for arr in values.values():
+        bad_rows |= ~np.isfinite(arr)
     i = int(np.flatnonzero(bad_rows)[0])
     if all(np.isnan(a[i]) for a in values.values()) and df.iloc[i].isna().all():
         raise RecordingError("the line is empty inside the data", file=name, line=first_line + i)

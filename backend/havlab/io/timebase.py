@@ -89,10 +89,12 @@ def rate_from_time(t_s: np.ndarray, *, resolution_s: float, file: str | None, fi
                              file=file, line=None if first_line is None else first_line + i + 1, channel=column)
     span = float(t_s[-1] - t_s[0])
     mean_dt = span / (n - 1)
-    if check_uniform:
+    lo, hi = float(dt.min()), float(dt.max())
+    if check_uniform and (lo < mean_dt - (JITTER_TOLERANCE * mean_dt + resolution_s)
+                          or hi > mean_dt + JITTER_TOLERANCE * mean_dt + resolution_s):
         typical = float(np.median(dt))  # the line named is the one whose step is off, not its neighbours
         tol = JITTER_TOLERANCE * typical + resolution_s
-        if dt.min() < typical - tol or dt.max() > typical + tol:
+        if lo < typical - tol or hi > typical + tol:
             off = np.flatnonzero(np.abs(dt - typical) > tol)
             i = int(off[0])
             raise RecordingError(
