@@ -15,6 +15,7 @@ Prints MB/s side by side and ours / best reference against the 0.8x target.
 from __future__ import annotations
 
 import argparse
+import os
 import platform
 import statistics
 import sys
@@ -102,24 +103,28 @@ def make_tdms(path: Path, mb: float, segments: int = 8) -> int:
     return n
 
 
-def _median_time(funcs: dict[str, Callable[[], object]], repeat: int) -> dict[str, float]:
-    times: dict[str, list[float]] = {k: [] for k in funcs}
+def _median_time(funcs: dict[str, Callable[[], object]], repeat: int) -> dict[str, tuple[float, float]]:
+    """Median wall-clock and median process CPU time [s] of each function, runs interleaved."""
+    wall: dict[str, list[float]] = {k: [] for k in funcs}
+    cpu: dict[str, list[float]] = {k: [] for k in funcs}
     for _ in range(repeat):
         for k, f in funcs.items():  # interleaved, so load from other processes hits all alike
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             f()
-            times[k].append(time.perf_counter() - t0)
-    return {k: statistics.median(v) for k, v in times.items()}
+            wall[k].append(time.perf_counter() - t0)
+            cpu[k].append(time.process_time() - c0)
+    return {k: (statistics.median(wall[k]), statistics.median(cpu[k])) for k in funcs}
 
 
-def _report(title: str, size_mb: float, times: dict[str, float], ours: str) -> float:
+def _report(title: str, size_mb: float, times: dict[str, tuple[float, float]], ours: str) -> float:
     print(f"\n{title}: {size_mb:.1f} MB")
-    for k, t in times.items():
-        print(f"  {k:<34} {t * 1e3:9.1f} ms  {size_mb / t:8.1f} MB/s")
-    best_ref = min(t for k, t in times.items() if k != ours)
-    ratio = best_ref / times[ours]
+    print(f"  {'':<34} {'wall':>9}     {'MB/s':>8}   {'CPU':>9}")
+    for k, (t, c) in times.items():
+        print(f"  {k:<34} {t * 1e3:9.1f} ms  {size_mb / t:8.1f}   {c * 1e3:9.1f} ms")
+    best_ref = min(t for k, (t, _) in times.items() if k != ours)
+    ratio = best_ref / times[ours][0]
     verdict = "meets" if ratio >= TARGET else "MISSES"
-    print(f"  ours / best reference throughput = {ratio:.2f}x ({verdict} the {TARGET}x target)")
+    print(f"  ours / best reference throughput (wall) = {ratio:.2f}x ({verdict} the {TARGET}x target)")
     return ratio
 
 
@@ -130,6 +135,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args(argv)
     mb, repeat = (2.0, 1) if args.smoke else (args.mb, args.repeat)
+    print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs (other processes skew wall times; "
+          "CPU = this process's CPU time, all threads)")
     print(f"bench_ingest: python {platform.python_version()}, pandas {pd.__version__}, pyarrow {pa.__version__}, "
           f"numpy {np.__version__}, {platform.machine()} {platform.processor() or ''}".rstrip())
     ratios: dict[str, float] = {}
