@@ -236,7 +236,7 @@ def window(
         from tsdownsample import MinMaxLTTBDownsampler
 
         x = _read_values(session, recording_id, channel_index, 0, a, b, DTYPE)
-        idx = MinMaxLTTBDownsampler().downsample(x, n_out=max_points).astype(np.int64)
+        idx = MinMaxLTTBDownsampler().downsample(x, n_out=max_points, parallel=False).astype(np.int64)
         return SampleWindow((a + idx) / fs, x[idx], "lttb", a, b, 0, 0.0)
     return _minmax_window(session, recording_id, channel_index, n_samples, fs, a, b, max_points, max(levels))
 
