@@ -323,3 +323,23 @@ def test_samples_windows(client: TestClient, upload_csv: Upload) -> None:
     beyond = client.get(url, params={"start_s": 100, "end_s": 200}).json()
     assert beyond["n_points"] == 0
     assert client.get("/api/recordings/999/samples").status_code == 404
+
+
+def test_stale_upload_temp_files_are_removed_at_start(settings: Any) -> None:
+    import os
+    import time
+
+    from havlab.api.app import create_app
+    from havlab.api.upload import remove_stale_uploads
+
+    tmp = settings.upload_tmp_dir
+    tmp.mkdir(parents=True, exist_ok=True)
+    old, fresh, other = tmp / "upload-old", tmp / "upload-fresh", tmp / "keep.txt"
+    for p in (old, fresh, other):
+        p.write_bytes(b"x")
+    os.utime(old, (time.time() - 2 * 86400,) * 2)
+    app = create_app(settings)
+    app.state.database.dispose()
+    assert not old.exists() and fresh.exists() and other.exists()
+    assert remove_stale_uploads(tmp, older_than_s=0) == 1
+    assert not fresh.exists() and other.exists()

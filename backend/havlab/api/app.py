@@ -20,6 +20,7 @@ from havlab.api.errors import error_body, install_error_handlers
 from havlab.api.routes import API_PREFIX, OPEN_ROUTERS, ROUTERS
 from havlab.api.schemas.common import add_common_error_responses
 from havlab.api.security import SecurityHeadersMiddleware
+from havlab.api.upload import remove_stale_uploads
 from havlab.config import Settings
 from havlab.store import db as store_db
 
@@ -41,6 +42,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     store_db.upgrade(database.engine)
     with database.write_session() as session:
         seed(session)
+    # temp files of uploads cut off by a crash; a day old at least, so no running upload of another worker
+    remove_stale_uploads(settings.upload_tmp_dir, older_than_s=24 * 3600)
 
     app = FastAPI(
         title="HAVlab",

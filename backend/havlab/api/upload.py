@@ -166,3 +166,19 @@ async def receive_upload(request: Request, *, tmp_dir: Path, max_bytes: int) -> 
                                 loc=["body", "file"])
     receiver.file.fields = receiver.fields
     return receiver.file
+
+
+def remove_stale_uploads(tmp_dir: Path, *, older_than_s: float) -> int:
+    """Delete `upload-*` temp files older than `older_than_s` (left by a killed process); returns how many."""
+    import time
+
+    if not tmp_dir.is_dir():
+        return 0
+    cutoff = time.time() - older_than_s
+    removed = 0
+    for p in tmp_dir.glob("upload-*"):
+        with contextlib.suppress(OSError):
+            if p.stat().st_mtime <= cutoff:
+                p.unlink()
+                removed += 1
+    return removed

@@ -56,6 +56,7 @@ def _masked(url: str) -> str:
 def _serve(args: argparse.Namespace) -> int:
     import uvicorn
 
+    from havlab.api.upload import remove_stale_uploads
     from havlab.services.seed import seed
     from havlab.store.db import upgrade
 
@@ -66,6 +67,7 @@ def _serve(args: argparse.Namespace) -> int:
     with database.write_session() as session:
         seed(session)
     database.dispose()
+    remove_stale_uploads(settings.upload_tmp_dir, older_than_s=0)  # no worker runs yet: all are leftovers
     print(f"HAVlab on http://{args.host}:{args.port}/ (database {_masked(settings.database_url)}, "
           f"{args.workers} worker(s))", flush=True)
     uvicorn.run("havlab.api.app:create_app", factory=True, host=args.host, port=args.port, workers=args.workers,
