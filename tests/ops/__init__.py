@@ -1,0 +1,1 @@
+"""Operations: Docker/compose, configuration, PostgreSQL, workers, database copy, backup and restore."""
