@@ -16,6 +16,7 @@ channels that share the main rate and length (the longest); the others are exclu
 
 from __future__ import annotations
 
+import csv
 import io
 import re
 from dataclasses import dataclass, field
@@ -63,7 +64,7 @@ def read_lvm(path: str | Path, *, sample_rate_hz: float | None = None, sensitivi
     with fh:
         return parse_lvm(fh, name=name or str(p), sample_rate_hz=sample_rate_hz,
                          sensitivity_mv_per_g=sensitivity_mv_per_g,
-                         sensitivity_mv_per_m_per_s2=sensitivity_mv_per_m_per_s2, remove_dc=remove_dc)
+                         sensitivity_mv_per_m_per_s2=sensitivity_mv_per_m_per_s2, remove_dc=remove_dc, _path=p)
 
 
 class _Lines:
@@ -94,7 +95,7 @@ def _key(line: str) -> str:
 
 def parse_lvm(stream: BinaryIO, *, name: str = "<stream>", sample_rate_hz: float | None = None,
               sensitivity_mv_per_g: float | None = None, sensitivity_mv_per_m_per_s2: float | None = None,
-              remove_dc: bool = False) -> Recording:
+              remove_dc: bool = False, _path: Path | None = None) -> Recording:
     """Parse an LVM file from a seekable binary stream into a `Recording` (samples in SI, exact rate).
 
     Metadata keys: the file-header fields as written ("Writer_Version", "Date", "Time", "Operator", ...),
@@ -144,7 +145,7 @@ def parse_lvm(stream: BinaryIO, *, name: str = "<stream>", sample_rate_hz: float
     if not segments:
         raise RecordingError("the file has a header but no data segment", file=name, line=lines.line)
     try:
-        _read_segment(stream, segments[0], sep, decimal, x_columns, name, fast=True)
+        _read_segment(stream, segments[0], sep, decimal, x_columns, name, fast=True, path=_path)
     except _FallbackError:
         stream.seek(pos)
         lines.line = line
@@ -308,7 +309,7 @@ def _layout(seg: _Segment, x_columns: str, name: str) -> tuple[list[str], list[i
 
 
 def _read_segment(stream: BinaryIO, seg: _Segment, sep: str, decimal: str, x_columns: str, name: str, *,
-                  fast: bool = False) -> None:
+                  fast: bool = False, path: Path | None = None) -> None:
     names, idx, width = _layout(seg, x_columns, name)
     if seg.names and len(seg.names) > 1 and len(seg.names) < len(idx) + 1:
         raise RecordingError(f"the X_Value heading row has {len(seg.names)} fields for {len(idx)} channels; is "
@@ -319,16 +320,20 @@ def _read_segment(stream: BinaryIO, seg: _Segment, sep: str, decimal: str, x_col
     cols = [f"c{i}" for i in range(width - 1 if fast else width)]
     numeric = cols if fast else [cols[i] for i in idx]
     fallback_on: tuple[type[Exception], ...] = (ValueError, TypeError) if fast else ()
-    if fast:
+    skip = 0
+    if fast and path is not None and seg.data_line:
+        handle: BinaryIO | Path = path  # pandas reads a path with its C reader: ~15 % faster than a handle
+        skip = seg.data_line - 1
+    elif fast:
         stream.seek(seg.data_start)
-        handle: BinaryIO = stream
+        handle = stream
     else:
         handle = io.BufferedReader(_Window(stream, seg.data_start, seg.data_end), 1 << 20)
     try:
         # all fields named (no usecols): rows may omit the trailing Comment field, which pandas then fills
-        df = pd.read_csv(handle, sep=sep, decimal=decimal, engine="c", header=None, names=cols,
+        df = pd.read_csv(handle, sep=sep, decimal=decimal, engine="c", header=None, names=cols, skiprows=skip,
                          dtype=dict.fromkeys(numeric, np.float64), skip_blank_lines=False, index_col=False,
-                         encoding="utf-8", encoding_errors="replace")
+                         encoding="utf-8", encoding_errors="replace", quoting=csv.QUOTE_NONE)
     except fallback_on:
         raise _FallbackError from None
     except pd.errors.EmptyDataError:
@@ -367,7 +372,7 @@ def _locate_bad(stream: BinaryIO, seg: _Segment, sep: str, decimal: str, cols: l
                 names: list[str], name: str) -> None:
     handle = io.BufferedReader(_Window(stream, seg.data_start, seg.data_end), 1 << 20)
     df = pd.read_csv(handle, sep=sep, engine="c", header=None, names=cols, dtype=str, skip_blank_lines=False,
-                     index_col=False, encoding="utf-8", encoding_errors="replace")
+                     index_col=False, encoding="utf-8", encoding_errors="replace", quoting=csv.QUOTE_NONE)
     for k, i in enumerate(idx):
         col = df[cols[i]]
         text = col.str.replace(",", ".", regex=False) if decimal == "," else col
