@@ -189,7 +189,7 @@ export function fileSlug(text) {
  */
 export function dataTable(columns, rows, options = {}) {
   const state = { sortKey: options.sortKey || null, sortDir: options.sortDir || "asc", query: options.query || "" };
-  const wrap = h("div", { class: "table-block" });
+  const wrap = h("div", { class: "table-block", id: options.id || null });
   const tools = h("div", { class: "table-tools" });
   let searchInput = null;
   if (options.search) {

@@ -58,6 +58,7 @@ def test_first_run_offers_the_synthetic_examples(page: Any, server: str, screens
 
 
 def test_recording_page_metrics_and_zoom(page: Any, api_call: Any, screenshot: Any) -> None:
+    api_call("POST", "/api/examples")  # idempotent: lets this test run alone
     bare = next(r for r in api_call("GET", "/api/recordings")["items"] if r["material_id"] is None)
     page.goto(f"/#/recording/{bare['id']}?hours=8")
     expect = _expect()
@@ -69,7 +70,9 @@ def test_recording_page_metrics_and_zoom(page: Any, api_call: Any, screenshot: A
                                                 {'xaxis.range': [1.0, 1.05]})""")
     url = resp.value.url
     assert re.search(r"start_s=1(\.0)?&", url) and "end_s=1.05" in url
-    expect(page.locator(".figure-block .plot-status")).to_contain_text("points for 256 of 30,720 samples")
+    # 1.00-1.05 s at 5120 Hz: 257 samples (both ends included), small enough for full resolution
+    expect(page.locator(".figure-block .plot-status")).to_contain_text(
+        re.compile(r"25[67] points for 25[67] of 30,720 samples \(every sample\)"))
     page.fill("#exposure-hours", "2")
     expect(page.locator("#exposure-kpis")).to_contain_text("A(8) for 2 h")
     assert "hours=2" in page.url
@@ -91,7 +94,7 @@ def test_upload_real_lvm_and_see_its_metrics(page: Any, real_data: Path, screens
     expect(ok).to_contain_text("Stored “Impact test LVM (ladisk)”: 3 channel(s), 1,024 Hz")
     ok.locator("a").click()
     expect(page.locator("h1")).to_contain_text("Impact test LVM (ladisk)")
-    table = page.locator("#metrics-title ~ div table")
+    table = page.locator("#metrics-table table")
     expect(table.locator("tbody tr")).to_have_count(3)
     expect(table).to_contain_text("m_1")
     rms_cells = table.locator("tbody tr td:nth-child(3)")
@@ -127,8 +130,8 @@ def test_both_models_show_both_curves(page: Any, screenshot: Any) -> None:
     names = [t["name"] for t in traces]
     assert any(n.startswith("4-DOF") for n in names) and any(n.startswith("5-DOF") for n in names), names
     assert all(t["n"] > 100 for t in traces)
-    expect(page.locator("#modes-title ~ div table tbody tr").first).not_to_contain_text("No modes")
-    expect(page.locator("#solver-title ~ div table").first).to_contain_text("5-DOF")
+    expect(page.locator("#modes-table tbody tr").first).not_to_contain_text("No modes")
+    expect(page.locator("#solver-table")).to_contain_text("5-DOF")
     screenshot(page, "04-models-both")
     _no_problems(page)
 
@@ -145,14 +148,15 @@ def test_model_parameter_validation_inline(page: Any) -> None:
 
 
 def test_comparison_shows_the_reduction(page: Any, api_call: Any, screenshot: Any) -> None:
+    api_call("POST", "/api/examples")
     recs = api_call("GET", "/api/recordings")["items"]
     bare = next(r for r in recs if r["is_synthetic"] and r["material_id"] is None)
     paper = next(r for r in recs if r["is_synthetic"] and r["name"].endswith("paper isolator"))
     other = next(r for r in recs if r["is_synthetic"] and r["name"].endswith("isolator B"))
     page.goto(f"/#/compare?baseline={bare['id']}&with={paper['id']},{other['id']}")
     expect = _expect()
-    table = page.locator("#t3-title ~ div table")
-    expect(table.locator("tbody tr")).to_have_count(3)
+    table = page.locator("#table3 table")
+    expect(table.locator("tbody tr")).to_have_count(9)  # 3 rides x 3 axes
     # independent answer: RMS of the generated signals (float32 storage, so 1e-4 relative is ample)
     signal = examples.bare_handle_axes()[2]
     rms_bare = np.sqrt(np.mean(signal**2))
@@ -162,7 +166,8 @@ def test_comparison_shows_the_reduction(page: Any, api_call: Any, screenshot: An
     row = table.locator("tbody tr", has_text="paper isolator").filter(has_text="accel_z")
     shown = float(row.locator("td.cell-reduction").text_content())
     assert_allclose(shown, expected, atol=0.01)  # shown with 4 significant digits
-    expect(table.locator("tbody tr", has_text="bare handle").locator("td.cell-reduction")).to_have_text("(baseline)")
+    base_row = table.locator("tbody tr", has_text="bare handle").filter(has_text="accel_z")
+    expect(base_row.locator("td.cell-reduction")).to_have_text("(baseline)")
     page.wait_for_function("document.querySelectorAll('#compare-results .js-plotly-plot').length >= 2")
     screenshot(page, "05-compare")
     _no_problems(page)

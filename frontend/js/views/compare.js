@@ -163,7 +163,7 @@ async function render(root, ctx) {
         { key: "reduction_wh", label: "Reduction Wh", unit: "%", numeric: true, value: (r) => r.weighted_reduction_percent, render: (r) => redCell(r.weighted_reduction_percent, r.baseline) },
         { key: "tr_m", label: "TR_M", unit: "1", numeric: true, value: (r) => r.tr_m ?? null, render: (r) => num(r.tr_m, 3) },
         { key: "tr_h", label: "TR_H", unit: "1", numeric: true, value: (r) => r.tr_h ?? null, render: (r) => num(r.tr_h, 3) },
-      ], rows, { filename: "havlab-comparison-table3", caption: `Baseline: ${base.label || ""} · table weighting: ${weighting === "wh" ? "Wh" : "none (as the paper)"}`, search: "Filter rows…" }),
+      ], rows, { id: "table3", filename: "havlab-comparison-table3", caption: `Baseline: ${base.label || ""} · table weighting: ${weighting === "wh" ? "Wh" : "none (as the paper)"}`, search: "Filter rows…" }),
       (ans.a_hv_reduction_percent || []).some((x) => x.reduction_percent !== null) ? h("p", { id: "ahv-reduction", text: "Reduction of a_hv (three axes, Wh): " + ans.a_hv_reduction_percent.map((x) => `${recName(x.recording_id)} ${num(x.reduction_percent, 4)} %`).join(" · ") }) : null));
 
     const chSelect = select(channels.map((c) => ({ value: c, label: c })), channel, { id: "cmp-channel" });

@@ -410,7 +410,7 @@ async function render(root, ctx) {
         { key: "model", label: "Model" },
         { key: "method", label: "Solvers compared" },
         { key: "diff", label: "Max. difference", unit: "% of peak", numeric: true, render: (r) => (r.diff === null ? "–" : num(100 * r.diff, 3)), csv: (r) => (r.diff === null ? "" : 100 * r.diff) },
-      ], solverRows, { filename: "models-solver-difference" }),
+      ], solverRows, { filename: "models-solver-difference", id: "solver-table" }),
       h("h3", { text: "Segment metrics", style: { marginTop: "0.8rem" } }),
       dataTable([
         { key: "model", label: "Model" },
@@ -420,7 +420,7 @@ async function render(root, ctx) {
         { key: "settling_time_s", label: "Settling time (2 %)", unit: "s", numeric: true, render: (m) => num(m.settling_time_s) },
         { key: "rms_acceleration_m_per_s2", label: "RMS acceleration", unit: "m/s^2", numeric: true, render: (m) => num(pick(m, ["rms_acceleration_m_per_s2", "rms_m_per_s2"])), value: (m) => pick(m, ["rms_acceleration_m_per_s2", "rms_m_per_s2"]) },
         { key: "final_displacement_m", label: "Final displacement", unit: "m", numeric: true, render: (m) => num(m.final_displacement_m) },
-      ], metricsRows(runs), { filename: "models-segment-metrics" })));
+      ], metricsRows(runs), { filename: "models-segment-metrics", id: "segment-metrics-table" })));
 
     // Transmissibility (server figure).
     const trSection = h("section", { class: "panel", "aria-labelledby": "tr-title" }, h("h2", { id: "tr-title", text: "Transmissibility" }));
@@ -447,7 +447,7 @@ async function render(root, ctx) {
         { key: "damped", label: "Damped frequency", unit: "Hz", numeric: true, render: (r) => num(r.damped) },
         { key: "zeta", label: "Damping ratio ζ", unit: "1", numeric: true, render: (r) => num(r.zeta, 3) },
         { key: "dominant", label: "Notes" },
-      ], modeRows, { filename: "models-modes", emptyText: "No modes returned." })));
+      ], modeRows, { filename: "models-modes", emptyText: "No modes returned.", id: "modes-table" })));
     replace(results, out);
     drawTime();
   }

@@ -253,7 +253,7 @@ function renderMetrics(ans, hours, recId) {
     { key: "wcrest", label: "Wh crest factor", unit: "1", numeric: true, value: (c) => metricsValue(c, "weighted_crest_factor"), render: (c) => num(metricsValue(c, "weighted_crest_factor"), 3) },
     { key: "a8axis", label: "A(8) axis alone", unit: "m/s^2", numeric: true, value: (c) => singleAxisA8(ahw(c), hours), render: (c) => num(singleAxisA8(ahw(c), hours)), cellClass: (c) => exposureClass(singleAxisA8(ahw(c), hours)) },
   ];
-  out.appendChild(dataTable(columns, channels, { filename: `recording-${recId}-metrics` }));
+  out.appendChild(dataTable(columns, channels, { filename: `recording-${recId}-metrics`, id: "metrics-table" }));
   const skipped = ans.skipped_channels || {};
   const names = Object.keys(skipped);
   if (names.length) out.appendChild(h("p", { class: "muted", text: `Not analysed: ${names.map((n) => `${n} (${skipped[n]})`).join("; ")}.` }));
