@@ -98,3 +98,16 @@ def test_errors(client: TestClient, upload_csv: Callable[..., Any]) -> None:
     r = client.get(f"/api/recordings/{rec['id']}/spectrum", params={"band_min_hz": 500, "band_max_hz": 100,
                                                                      "kind": "third-octave"})  # fmt: skip
     assert r.status_code == 422 and "band_min_hz" in r.json()["detail"]
+
+
+def test_out_of_range_queries_are_422(client: TestClient, upload_csv: Callable[..., Any]) -> None:
+    rec = upload_csv(name="r")
+    base = f"/api/recordings/{rec['id']}/spectrum"
+    r = client.get(base, params={"kind": "third-octave", "band_min_hz": 7, "band_max_hz": 7.5})
+    assert r.status_code == 422 and "no third-octave band" in r.json()["detail"]
+    assert client.get(base, params={"resolution_hz": 1e-300}).status_code == 422
+    fine = client.get(base, params={"resolution_hz": 0.001}).json()  # clamped to the recording length (2 s)
+    assert fine["resolution_hz"] == 0.5
+    schema = client.get("/openapi.json").json()
+    ok = schema["paths"]["/api/recordings/{recording_id}/analysis"]["get"]["responses"]["200"]
+    assert "anyOf" in str(ok)  # the JSON result or a Plotly figure

@@ -36,6 +36,8 @@ from havlab.store.tables import ChannelRow, RecordingRow
 DEFAULT_EXPOSURE_HOURS = 8.0
 SPECTRUM_KINDS = ("fft", "psd", "third-octave")
 WEIGHTINGS = ("none", "wh")
+MIN_RESOLUTION_HZ = 0.001
+MAX_NPERSEG = 1 << 18  # fft/psd answers carry at most 131073 lines; finer resolutions are clamped to fs / 2^18
 MIN_SAMPLES = 16  # fewer samples per channel give no meaningful spectrum
 DEFAULT_SPECTRUM_RESOLUTION_HZ = 1.0  # line spacing of fft/psd answers (third-octave uses the 0.125 Hz analysis)
 
@@ -149,12 +151,18 @@ def spectrum(
                                 f"is in {ch.unit!r}", loc=["query", "weighting"])  # fmt: skip
     fs = row.sample_rate_hz
     res = DEFAULT_RESOLUTION_HZ if kind == "third-octave" else (resolution_hz or DEFAULT_SPECTRUM_RESOLUTION_HZ)
-    if not (math.isfinite(res) and res > 0):
-        raise InvalidInputError(f"resolution_hz must be > 0, got {res}", loc=["query", "resolution_hz"])
-    if not (0 < band_min_hz <= band_max_hz):
+    if not (math.isfinite(res) and res >= MIN_RESOLUTION_HZ):
+        raise InvalidInputError(f"resolution_hz must be at least {MIN_RESOLUTION_HZ} Hz, got {res}",
+                                loc=["query", "resolution_hz"])  # fmt: skip
+    if not (math.isfinite(band_min_hz) and math.isfinite(band_max_hz) and 0 < band_min_hz <= band_max_hz):
         raise InvalidInputError(f"need 0 < band_min_hz <= band_max_hz, got {band_min_hz} and {band_max_hz}",
                                 loc=["query", "band_min_hz"])  # fmt: skip
-    nperseg = max(8, min(math.ceil(fs / res), row.n_samples))
+    if kind == "third-octave":
+        try:
+            third_octave_bands(band_min_hz, band_max_hz)
+        except ValueError as err:
+            raise InvalidInputError(str(err), loc=["query", "band_min_hz"]) from None
+    nperseg = max(8, min(math.ceil(fs / res), MAX_NPERSEG, row.n_samples))
     key = cache.make_key("spectrum", recording_id=row.id, channels=_channel_key(row), channel_index=ch.index,
                          spectrum_kind=kind, weighting=weighting, nperseg=nperseg, n_samples=row.n_samples,
                          bands=[band_min_hz, band_max_hz] if kind == "third-octave" else None)  # fmt: skip

@@ -8,7 +8,7 @@ from fastapi import APIRouter, Query
 from fastapi.responses import JSONResponse
 
 from havlab.api.deps import RecordingDep, SessionDep
-from havlab.api.schemas.analysis import AnalysisPublic, SpectrumPublic
+from havlab.api.schemas.analysis import AnalysisPublic, PlotlyFigure, SpectrumPublic
 from havlab.api.schemas.common import error_responses
 from havlab.plots import signals as plots
 from havlab.services import analyse as svc
@@ -18,7 +18,8 @@ router = APIRouter(tags=["analysis"], responses=error_responses(401, 422))
 FormatQuery = Annotated[Literal["json", "plotly"], Query(description='"plotly": a Plotly figure {data, layout}')]
 
 
-@router.get("/recordings/{recording_id}/analysis", response_model=AnalysisPublic, responses=error_responses(404))
+@router.get("/recordings/{recording_id}/analysis", response_model=AnalysisPublic | PlotlyFigure,
+            responses=error_responses(404))
 def get_analysis(
     session: SessionDep,
     recording: RecordingDep,
@@ -34,7 +35,8 @@ def get_analysis(
     return AnalysisPublic.model_validate(result)
 
 
-@router.get("/recordings/{recording_id}/spectrum", response_model=SpectrumPublic, responses=error_responses(404))
+@router.get("/recordings/{recording_id}/spectrum", response_model=SpectrumPublic | PlotlyFigure,
+            responses=error_responses(404))
 def get_spectrum(
     session: SessionDep,
     recording: RecordingDep,
@@ -42,11 +44,11 @@ def get_spectrum(
     weighting: Annotated[Literal["none", "wh"], Query(description="ISO 5349-1 Wh per frequency line")] = "none",
     channel: Annotated[str | None, Query(max_length=300, description="channel index or name; default the first")]
     = None,
-    resolution_hz: Annotated[float | None, Query(gt=0, le=1000, allow_inf_nan=False,
-                                                 description="fft/psd line spacing [Hz] (default 1 Hz)")] = None,
-    band_min_hz: Annotated[float, Query(gt=0, le=100000, allow_inf_nan=False,
+    resolution_hz: Annotated[float | None, Query(ge=0.001, le=1000, allow_inf_nan=False, description=(
+        "fft/psd line spacing [Hz] (default 1 Hz; at least fs / 2^18)"))] = None,
+    band_min_hz: Annotated[float, Query(ge=0.1, le=100000, allow_inf_nan=False,
                                         description="third-octave: lowest nominal band [Hz]")] = 6.3,
-    band_max_hz: Annotated[float, Query(gt=0, le=100000, allow_inf_nan=False,
+    band_max_hz: Annotated[float, Query(ge=0.1, le=100000, allow_inf_nan=False,
                                         description="third-octave: highest nominal band [Hz]")] = 1250.0,
     format: FormatQuery = "json",
 ) -> SpectrumPublic | JSONResponse:

@@ -8,6 +8,7 @@ from fastapi import APIRouter, Query
 from fastapi.responses import JSONResponse
 
 from havlab.api.deps import SessionDep
+from havlab.api.schemas.analysis import PlotlyFigure
 from havlab.api.schemas.common import error_responses
 from havlab.api.schemas.comparisons import ComparisonCreate, ComparisonPublic
 from havlab.plots import signals as plots
@@ -16,7 +17,7 @@ from havlab.services import compare as svc
 router = APIRouter(tags=["comparisons"], responses=error_responses(401, 422))
 
 
-@router.post("/comparisons", response_model=ComparisonPublic, responses=error_responses(404))
+@router.post("/comparisons", response_model=ComparisonPublic | PlotlyFigure, responses=error_responses(404))
 def create_comparison(
     session: SessionDep,
     body: ComparisonCreate,

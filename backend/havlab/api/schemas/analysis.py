@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from pydantic import BaseModel, Field
 
 
@@ -78,3 +80,10 @@ class SpectrumPublic(BaseModel):
     centre_hz: list[float | None] | None = Field(default=None, description="third-octave: exact centres")
     lower_hz: list[float | None] | None = Field(default=None, description="third-octave: lower band edges")
     upper_hz: list[float | None] | None = Field(default=None, description="third-octave: upper band edges")
+
+
+class PlotlyFigure(BaseModel):
+    """`?format=plotly`: a Plotly.js figure built by havlab.plots."""
+
+    data: list[dict[str, Any]]
+    layout: dict[str, Any]
