@@ -93,3 +93,11 @@ def test_not_tdms(tmp_path: Path) -> None:
     p.write_text("t,a\n0,1\n")
     with pytest.raises(RecordingError, match="does not start with 'TDSm'"):
         read_tdms(p)
+
+
+def test_non_finite_sample(tmp_path: Path) -> None:
+    data = np.arange(10.0)
+    data[3] = np.nan
+    p = _write(tmp_path / "r.tdms", {"G": {"a": (data, _props(100.0))}})
+    with pytest.raises(RecordingError, match=r"r\.tdms \(channel 'a'\): sample 3 is not a finite number"):
+        read_tdms(p)

@@ -72,3 +72,12 @@ def test_remove_dc() -> None:
 def test_bad_sensitivity(kw: dict, msg: str) -> None:
     with pytest.raises(RecordingError, match=msg):
         to_si([RawChannel("v", "V", np.ones(2))], file="f.csv", **kw)
+
+
+def test_all_finite() -> None:
+    from havlab.io.units import all_finite
+
+    assert all_finite(np.array([1.0, -2.0]))
+    assert not all_finite(np.array([1.0, np.nan]))
+    assert not all_finite(np.array([1.0, -np.inf]))
+    assert all_finite(np.array([1.7e308, 1.7e308]))  # the sum overflows; the exact check decides

@@ -26,7 +26,7 @@ from havlab.io.detect import HEAD_BYTES, sniff
 from havlab.io.errors import RecordingError
 from havlab.io.recording import Recording
 from havlab.io.timebase import printed_resolution, rate_from_time, resample_uniform
-from havlab.io.units import RawChannel, normalize_unit, split_name_unit, to_si
+from havlab.io.units import RawChannel, all_finite, normalize_unit, split_name_unit, to_si
 
 MAX_COLUMNS = 1024
 _SAMPLE_LINES = 200
@@ -325,7 +325,7 @@ def _strip_trailing_blank(df: pd.DataFrame) -> int:
 
 def _check_finite(df: pd.DataFrame, numeric: list[str], name: str, first_line: int) -> None:
     values = {n: df[n].to_numpy(dtype=np.float64) for n in numeric}
-    if all(np.isfinite(a).all() for a in values.values()):
+    if all(all_finite(a) for a in values.values()):
         return
     bad_rows = np.zeros(len(df), dtype=bool)
     for arr in values.values():

@@ -29,7 +29,7 @@ import pandas as pd
 from havlab.io.errors import RecordingError
 from havlab.io.recording import Recording
 from havlab.io.timebase import rate_from_interval
-from havlab.io.units import RawChannel, to_si
+from havlab.io.units import RawChannel, all_finite, to_si
 
 MARKER = b"***End_of_Header***"
 _MAX_LINE = 1 << 20
@@ -352,10 +352,10 @@ def _read_segment(stream: BinaryIO, seg: _Segment, sep: str, decimal: str, x_col
         raise
     for k, c in enumerate(cols[i] for i in idx):
         values = df[c].to_numpy(dtype=np.float64)
-        finite = np.isfinite(values)
-        if finite.all():
+        if all_finite(values):
             seg.columns[names[k]] = values
             continue
+        finite = np.isfinite(values)
         valid = np.flatnonzero(finite)
         length = int(valid[-1]) + 1 if valid.size else 0
         holes = np.flatnonzero(~finite[:length])

@@ -24,7 +24,7 @@ from nptdms import TdmsFile
 from havlab.io.errors import RecordingError
 from havlab.io.recording import Recording
 from havlab.io.timebase import snap_rate
-from havlab.io.units import RawChannel, to_si
+from havlab.io.units import RawChannel, all_finite, to_si
 
 _LEAD_IN_BYTES = 28
 
@@ -183,7 +183,7 @@ def _read_group(tdms: TdmsFile, group: str | None, shown: str, sample_rate_hz: f
         if filled[c.name] < n:
             raise RecordingError(f"the channel holds {filled[c.name]} samples, its metadata announce {len(c)}",
                                  file=shown, channel=c.name)
-        if not np.all(np.isfinite(samples)):
+        if not all_finite(samples):
             i = int(np.flatnonzero(~np.isfinite(samples))[0])
             raise RecordingError(f"sample {i} is not a finite number", file=shown, channel=c.name)
         unit = str(c.properties.get("unit_string") or c.properties.get("NI_UnitDescription") or "")

@@ -77,6 +77,12 @@ def infer_axis(name: str) -> str | None:
     return None
 
 
+def all_finite(a: np.ndarray) -> bool:
+    """True when every sample is finite; the sum test (no temporary array) is exact unless it overflows."""
+    total = float(np.sum(a))
+    return bool(np.isfinite(total)) or bool(np.isfinite(a).all())
+
+
 @dataclass
 class RawChannel:
     """A channel as read from a file, before unit conversion (samples float64, unit as written)."""
