@@ -37,6 +37,9 @@ export function withHouseLayout(layout = {}) {
 const CONFIG = {
   responsive: true,
   displaylogo: false,
+  showLink: false,
+  showSendToCloud: false,
+  showEditInChartStudio: false,
   modeBarButtonsToRemove: ["lasso2d", "select2d"],
   toImageButtonOptions: { format: "png", scale: 2 },
 };
@@ -50,11 +53,15 @@ export function figureBlock(fig, opts = {}) {
   const plotDiv = h("div", { class: "plot", style: { height: `${opts.height || 380}px` }, role: "img", "aria-label": opts.title || "plot" });
   const pngButton = h("button", { type: "button", class: "btn btn-small", text: "Download PNG", title: "Save this plot as a PNG image" });
   pngButton.addEventListener("click", () => {
-    plotly().downloadImage(plotDiv, { format: "png", filename: fileSlug(opts.filename || opts.title || "havlab-plot"), width: plotDiv.clientWidth || 960, height: plotDiv.clientHeight || 480, scale: 2 });
+    // The PNG carries the caption as its title (the page shows it above the plot instead).
+    const title = [opts.title, serverTitle.textContent].filter(Boolean).join(" · ");
+    const layout = { ...plotDiv.layout, title: { text: title, font: { size: 14 } }, margin: { ...(plotDiv.layout.margin || {}), t: 56 } };
+    plotly().downloadImage({ data: plotDiv.data, layout }, { format: "png", filename: fileSlug(opts.filename || opts.title || "havlab-plot"), width: Math.max(plotDiv.clientWidth, 800), height: plotDiv.clientHeight || 480, scale: 2 });
   });
+  const serverTitle = h("span", { class: "figure-subtitle" });
   const block = h("figure", { class: "figure-block" },
     h("div", { class: "figure-head" }, opts.title ? h("figcaption", { text: opts.title }) : h("span"), h("span", { class: "spacer" }), pngButton),
-    opts.note ? h("p", { class: "figure-note muted" }, opts.note) : null,
+    h("p", { class: "figure-note muted" }, serverTitle, opts.note ? [" ", opts.note] : null),
     plotDiv);
   block.plot = plotDiv;
   let listening = false;
@@ -62,7 +69,14 @@ export function figureBlock(fig, opts = {}) {
     // WebGL traces (scattergl) compile shaders with `new Function`, which the dashboard's CSP forbids
     // (script-src 'self', no 'unsafe-eval'): draw them as SVG scatter; the server decimates long series anyway.
     const data = ((figure && figure.data) || []).map((t) => (t.type === "scattergl" ? { ...t, type: "scatter" } : t));
-    const layout = withHouseLayout((figure && figure.layout) || {});
+    const own = { ...((figure && figure.layout) || {}) };
+    // The block has its own caption: a server figure's title moves to the note line (no clipped titles on phones).
+    if (opts.title && own.title) {
+      const t = typeof own.title === "string" ? own.title : own.title.text;
+      if (t && serverTitle) serverTitle.textContent = t;
+      delete own.title;
+    }
+    const layout = withHouseLayout(own);
     layout.height = opts.height || 380;
     const p = plotly().react(plotDiv, data, layout, CONFIG);
     if (opts.onRelayout && !listening) {

@@ -70,7 +70,7 @@ export function num(value, digits = 4) {
 export function fmt(value, unit, digits = 4) {
   const n = num(value, digits);
   const u = unitLabel(unit);
-  if (n === "–") return u ? `– ${u}` : "–";
+  if (n === "–") return "–";
   return u ? `${n} ${u}` : n;
 }
 

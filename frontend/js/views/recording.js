@@ -239,8 +239,9 @@ function renderMetrics(ans, hours, recId) {
     kpi("Time to EAV 2.5 m/s²", minEav === null ? "–" : duration(Number(minEav) * 60), "", "daily exposure time at which A(8) reaches the action value"),
     kpi("Time to ELV 5 m/s²", minElv === null ? "–" : duration(Number(minElv) * 60), "", "daily exposure time at which A(8) reaches the limit value"),
     kpi("Exposure points", points === null ? "–" : num(points, 3), "", "HSE points: 100 at the EAV, 400 at the ELV")));
+  if (ans.weighting_note) out.appendChild(note("warn", `No Wh-weighted values: ${ans.weighting_note}.`));
   if (a8 !== null) out.appendChild(h("p", { class: exposureClass(a8), id: "exposure-verdict", text: `A(8) = ${fmt(a8, "m/s^2", 3)} for ${num(hours)} h a day: ${exposureWords(a8)}.` }));
-  else out.appendChild(note("info", "a_hv, A(8) and the times to EAV/ELV need three acceleration axes (x, y, z). This recording does not have them, so the table gives each axis alone; its A(8) is a lower bound."));
+  else if (!ans.weighting_note) out.appendChild(note("info", "a_hv, A(8) and the times to EAV/ELV need three Wh-weighted acceleration axes (x, y, z). This recording does not have them, so the table gives each axis alone; its A(8) is a lower bound."));
   const ahw = (c) => metricsValue(c, "weighted_rms_m_per_s2", "a_hw_m_per_s2");
   const columns = [
     { key: "name", label: "Channel", value: (c) => c.name },
@@ -248,6 +249,7 @@ function renderMetrics(ans, hours, recId) {
     { key: "rms", label: "RMS unweighted", unit: "m/s^2", numeric: true, value: (c) => metricsValue(c, "rms_m_per_s2"), render: (c) => num(metricsValue(c, "rms_m_per_s2")) },
     { key: "peak", label: "Peak", unit: "m/s^2", numeric: true, value: (c) => metricsValue(c, "peak_m_per_s2"), render: (c) => num(metricsValue(c, "peak_m_per_s2")) },
     { key: "crest", label: "Crest factor", unit: "1", numeric: true, value: (c) => metricsValue(c, "crest_factor"), render: (c) => num(metricsValue(c, "crest_factor"), 3) },
+    { key: "mtvv", label: "MTVV (1 s)", unit: "m/s^2", numeric: true, value: (c) => metricsValue(c, "mtvv_m_per_s2"), render: (c) => num(metricsValue(c, "mtvv_m_per_s2")) },
     { key: "a_hw", label: "a_hw (Wh RMS)", unit: "m/s^2", numeric: true, value: ahw, render: (c) => num(ahw(c)) },
     { key: "wpeak", label: "Wh peak", unit: "m/s^2", numeric: true, value: (c) => metricsValue(c, "weighted_peak_m_per_s2"), render: (c) => num(metricsValue(c, "weighted_peak_m_per_s2")) },
     { key: "wcrest", label: "Wh crest factor", unit: "1", numeric: true, value: (c) => metricsValue(c, "weighted_crest_factor"), render: (c) => num(metricsValue(c, "weighted_crest_factor"), 3) },
