@@ -73,6 +73,16 @@ def test_recording_page_metrics_and_zoom(page: Any, api_call: Any, screenshot: A
     # 1.00-1.05 s at 5120 Hz: 257 samples (both ends included), small enough for full resolution
     expect(page.locator(".figure-block .plot-status")).to_contain_text(
         re.compile(r"25[67] points for 25[67] of 30,720 samples \(every sample\)"))
+    # every plot downloads as PNG, every table as CSV (units in the header)
+    with page.expect_download() as png:
+        page.locator(".figure-block button", has_text="Download PNG").first.click()
+    assert png.value.suggested_filename.endswith(".png")
+    assert png.value.path().read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with page.expect_download() as csv:
+        page.locator("#metrics-table button", has_text="Download CSV").click()
+    lines = Path(csv.value.path()).read_text().splitlines()
+    assert lines[0].startswith("Channel,Axis,RMS unweighted [m/s^2]")
+    assert [ln.split(",")[0] for ln in lines[1:]] == ["accel_x", "accel_y", "accel_z"]
     page.fill("#exposure-hours", "2")
     expect(page.locator("#exposure-kpis")).to_contain_text("A(8) for 2 h")
     assert "hours=2" in page.url
