@@ -3,7 +3,7 @@
 
 import * as api from "../api.js";
 import { registerView } from "../router.js";
-import { h, replace, append, dataTable, field, num, loading, empty, errorBox, note, showFieldErrors, parseNumber, select, dateTime } from "../util.js";
+import { h, replace, append, dataTable, field, num, loading, empty, errorBox, note, showFieldErrors, parseNumber, select } from "../util.js";
 
 const ORIGINS = {
   entered: "entered by a user",
@@ -169,7 +169,6 @@ async function render(root, ctx) {
     { key: "properties_origin", label: "Origin of m5, k5, c5", value: (m) => originText(m) },
     { key: "recordings", label: "Recordings", numeric: true, value: (m) => m.n_recordings ?? usage.get(m.id) ?? null, render: (m) => String(m.n_recordings ?? usage.get(m.id) ?? "–") },
     { key: "notes", label: "Notes", class: "cell-notes", render: (m) => h("span", { class: "muted", text: m.notes || "" }) },
-    { key: "updated_at", label: "Updated", value: (m) => m.updated_at || m.created_at, render: (m) => dateTime(m.updated_at || m.created_at) },
     {
       key: "actions", label: "", sortable: false, class: "cell-actions", csv: () => "",
       render: (m) => {

@@ -69,8 +69,9 @@ function uploadPanel(materials, onUploaded) {
 
   const form = h("form", { class: "upload-form", novalidate: true, "aria-label": "Upload a recording" },
     h("div", { class: "upload-layout" },
-      h("div", { class: "upload-drop" }, fileLabel, fileInput, drop, progressRow, general, h("div", { class: "form-actions" }, submit, cancel)),
-      h("div", { class: "form-grid" }, fields.name, fields.material_id, sensRow, fields.axis, fields.sample_rate_hz, fields.vehicle_or_tool, fields.speed_kmh, fields.surface, fields.operator, fields.resample, fields.notes)),
+      h("div", { class: "upload-drop" }, fileLabel, fileInput, drop),
+      h("div", { class: "upload-actions" }, progressRow, general, h("div", { class: "form-actions" }, submit, cancel)),
+      h("div", { class: "form-grid upload-fields" }, fields.name, fields.material_id, sensRow, fields.axis, fields.sample_rate_hz, fields.vehicle_or_tool, fields.speed_kmh, fields.surface, fields.operator, fields.resample, fields.notes)),
     fields.file);
 
   function choose(f) {
