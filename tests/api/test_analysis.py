@@ -111,3 +111,26 @@ def test_out_of_range_queries_are_422(client: TestClient, upload_csv: Callable[.
     schema = client.get("/openapi.json").json()
     ok = schema["paths"]["/api/recordings/{recording_id}/analysis"]["get"]["responses"]["200"]
     assert "anyOf" in str(ok)  # the JSON result or a Plotly figure
+
+
+def test_streaming_from_the_store_equals_in_memory_analysis(
+    client: TestClient, upload_csv: Callable[..., Any], monkeypatch: Any
+) -> None:
+    import havlab.services.analyse as svc
+    from havlab.io.recording import Channel, Recording
+    from havlab.signals import analyse_recording
+
+    rng = np.random.default_rng(4)
+    x = (_sines([1.0, 2.0, 0.5], f=125.9) + rng.normal(scale=0.3, size=(3, round(4 * FS)))).astype(np.float32)
+    x = x.astype(float)  # float32-exact, as the store keeps it
+    rec = upload_csv(name="noise", samples=x, sample_rate_hz=FS)
+    monkeypatch.setattr(svc, "DEFAULT_CHUNK_SAMPLES", 1000)  # many chunks through load_channel(start, stop)
+    d = client.get(f"/api/recordings/{rec['id']}/analysis").json()
+    chans = tuple(Channel(name=n, unit="m/s^2", samples=x[i], axis=n) for i, n in enumerate("xyz"))
+    ref = analyse_recording(Recording(channels=chans, sample_rate_hz=FS, source_format="csv"))
+    assert_allclose(d["a_hv_m_per_s2"], ref.a_hv_m_per_s2, rtol=1e-9)
+    for c, r in zip(d["channels"], ref.channels, strict=True):
+        assert_allclose(c["rms_m_per_s2"], r.rms_m_per_s2, rtol=1e-9)
+        assert_allclose(c["weighted_mtvv_m_per_s2"], r.weighted_mtvv_m_per_s2, rtol=1e-9)
+        assert_allclose([b["weighted_rms_m_per_s2"] for b in c["third_octave"]], r.band_weighted_rms_m_per_s2,
+                        rtol=1e-9)  # fmt: skip
