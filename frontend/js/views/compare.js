@@ -42,14 +42,17 @@ function simulatedFigure(bandsHz, measured, simulated) {
 
 /** |T| handle -> fingers from a frequency-response answer for set `index`. */
 export function fingersTransmissibility(resp, index) {
-  const f = resp.frequencies_hz || [];
-  const sets = resp.parameter_sets || resp.results || resp.sets || null;
+  const sets = resp.results || resp.parameter_sets || resp.items || resp.sets || (Array.isArray(resp) ? resp : null);
   const one = sets ? sets[index] : resp;
+  const f = one.frequencies_hz || resp.frequencies_hz || [];
+  if (Array.isArray(one.segments)) {
+    const seg = one.segments.find((s) => s.name === "fingers") || one.segments[one.segments.length - 2];
+    return { x: f, y: seg ? pick(seg, ["transmissibility_magnitude", "magnitude"]) || [] : [] };
+  }
   const names = one.segment_names || [];
-  let mag = one.transmissibility_magnitude || (one.transmissibility && one.transmissibility.magnitude) || one.transmissibility_abs || null;
-  if (!mag && Array.isArray(one.transmissibility)) mag = one.transmissibility;
+  let mag = one.transmissibility_magnitude || (one.transmissibility && one.transmissibility.magnitude) || null;
   const i = Math.max(0, names.indexOf("fingers"));
-  return { x: one.frequencies_hz || f, y: mag ? mag[i] : [] };
+  return { x: f, y: mag ? mag[i] : [] };
 }
 
 async function render(root, ctx) {

@@ -124,7 +124,31 @@ function timeFigure(runs, quantity, segments, title) {
 function metricsRows(runs) {
   const rows = [];
   for (const run of runs) {
-    for (const m of run.resp.metrics || []) rows.push({ model: run.label, ...m });
+    for (const m of run.resp.metrics || run.resp.segments || []) {
+      const { acceleration_m_per_s2: _a, velocity_m_per_s: _v, displacement_m: _d, ...scalars } = m;
+      rows.push({ model: run.label, ...scalars });
+    }
+  }
+  return rows;
+}
+
+/** Rows of the modes table from a /modes answer: undamped natural frequencies, damped modes, real roots. */
+export function modeRows(label, resp) {
+  const names = resp.segment_names || [];
+  const undamped = resp.undamped || (resp.undamped_frequencies_hz || []).map((f, i) => ({ mode: i + 1, natural_frequency_hz: f }));
+  const damped = resp.damped || [];
+  const rows = undamped.map((u, i) => {
+    const shape = u.shape || [];
+    let dominant = "";
+    if (shape.length) {
+      const k = shape.reduce((best, v, j) => (Math.abs(v) > Math.abs(shape[best]) ? j : best), 0);
+      dominant = names[k] || `segment ${k + 1}`;
+    }
+    const d = damped[i] || null;
+    return { model: label, mode: u.mode ?? i + 1, undamped: pick(u, ["natural_frequency_hz", "frequency_hz"]), damped: d ? pick(d, ["damped_frequency_hz"]) : null, zeta: d ? pick(d, ["damping_ratio"]) : null, dominant: dominant ? `largest motion: ${dominant}` : "" };
+  });
+  for (const o of resp.overdamped || []) {
+    rows.push({ model: label, mode: "overdamped", undamped: null, damped: null, zeta: null, dominant: `real root ${num(pick(o, ["eigenvalue_per_s"]), 4)} 1/s (time constant ${num(o.time_constant_s, 3)} s)` });
   }
   return rows;
 }
@@ -429,14 +453,7 @@ async function render(root, ctx) {
     out.push(trSection);
 
     // Modes.
-    const modeRows = [];
-    for (const ms of modeSets) {
-      if (ms.error) continue;
-      const damped = ms.resp.damped || ms.resp.modes || [];
-      const undamped = ms.resp.undamped_frequencies_hz || [];
-      damped.forEach((d, i) => modeRows.push({ model: ms.label, mode: i + 1, undamped: undamped[i] ?? null, damped: pick(d, ["damped_frequency_hz", "frequency_hz"]), zeta: pick(d, ["damping_ratio", "zeta"]), dominant: d.dominant_segment || "" }));
-      for (const o of ms.resp.overdamped || []) modeRows.push({ model: ms.label, mode: "overdamped", undamped: null, damped: null, zeta: null, dominant: `real root ${num(o.rate_per_s ?? o.root ?? o.sigma, 4)} 1/s` });
-    }
+    const modeRowsAll = modeSets.filter((ms) => !ms.error).flatMap((ms) => modeRows(ms.label, ms.resp));
     const modeErr = modeSets.find((m) => m.error);
     out.push(h("section", { class: "panel", "aria-labelledby": "modes-title" }, h("h2", { id: "modes-title", text: "Modes" }),
       modeErr ? errorBox(modeErr.error, "Modes could not be computed") : null,
@@ -447,7 +464,7 @@ async function render(root, ctx) {
         { key: "damped", label: "Damped frequency", unit: "Hz", numeric: true, render: (r) => num(r.damped) },
         { key: "zeta", label: "Damping ratio ζ", unit: "1", numeric: true, render: (r) => num(r.zeta, 3) },
         { key: "dominant", label: "Notes" },
-      ], modeRows, { filename: "models-modes", emptyText: "No modes returned.", id: "modes-table" })));
+      ], modeRowsAll, { filename: "models-modes", emptyText: "No modes returned.", id: "modes-table" })));
     replace(results, out);
     drawTime();
   }
