@@ -36,7 +36,7 @@ def test_analog_wh_matches_table_a2_to_printed_precision() -> None:
 
 
 def test_reference_frequency_factor() -> None:
-    # ISO 8041-1 Table B.1: 79.58 Hz (500 rad/s) is the Wh reference frequency, factor 0.202
+    # ISO 8041-1: 79.58 Hz (500 rad/s) is the Wh reference frequency; its factor is 0.202
     assert_allclose(abs(wh_response(WH_REFERENCE_FREQUENCY_HZ)), 0.202, atol=5e-4)
 
 

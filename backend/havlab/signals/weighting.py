@@ -1,4 +1,4 @@
-"""Hand-arm frequency weighting Wh (ISO 5349-1:2001 Annex A, ISO 8041-1:2017 5.6 / Annex B).
+"""Hand-arm frequency weighting Wh (ISO 5349-1:2001 Annex A; the same definition in ISO 8041-1:2017).
 
 The analog weighting is the product of three factors (s = j 2 pi f):
 
@@ -27,7 +27,7 @@ from functools import lru_cache
 import numpy as np
 from scipy import signal
 
-# ISO 5349-1 Table A.1 / ISO 8041-1 Table B.1: parameters of Wh
+# ISO 5349-1:2001 Annex A (Table A.1): parameters of Wh
 WH_F1_HZ = 10**0.8
 WH_F2_HZ = 10**3.1
 WH_F3_HZ = 100.0 / (2.0 * np.pi)
@@ -36,7 +36,7 @@ WH_Q1 = 1.0 / np.sqrt(2.0)
 WH_Q2 = 1.0 / np.sqrt(2.0)
 WH_Q4 = 0.64
 WH_K = 1.0
-WH_REFERENCE_FREQUENCY_HZ = 500.0 / (2.0 * np.pi)  # 79.58 Hz, ISO 8041-1 Table B.1
+WH_REFERENCE_FREQUENCY_HZ = 500.0 / (2.0 * np.pi)  # 79.58 Hz (500 rad/s), the Wh reference frequency of ISO 8041-1
 
 # Nominal hand-arm band 6.3-1250 Hz (ISO 5349-1 Annex A); edges of its outer third-octave bands (base 10).
 WH_BAND_LOWER_EDGE_HZ = 10**0.8 * 10**-0.05
@@ -52,7 +52,7 @@ class WeightingError(ValueError):
 
 
 def wh_response(frequencies_hz: np.ndarray | float) -> np.ndarray:
-    """Complex analog Wh response H_h H_l H_t at `frequencies_hz` [Hz] (ISO 8041-1 eq. B.1-B.4); dimensionless."""
+    """Complex analog Wh response H_h H_l H_t at `frequencies_hz` [Hz] (ISO 5349-1 Annex A); dimensionless."""
     s = 2j * np.pi * np.asarray(frequencies_hz, dtype=float)
     w1, w2, w3, w4 = (2.0 * np.pi * f for f in (WH_F1_HZ, WH_F2_HZ, WH_F3_HZ, WH_F4_HZ))
     h_h = s**2 / (s**2 + w1 * s / WH_Q1 + w1**2)
