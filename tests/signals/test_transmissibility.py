@@ -75,7 +75,7 @@ def test_transmissibility_between_recordings_and_band_means() -> None:
     assert_allclose(tr[mid], np.abs(hc[mid]), rtol=0.08)
     means = band_means(b, tr)
     assert_allclose(means.tr_m, np.mean(tr[(b.nominal_hz >= 25) & (b.nominal_hz <= 200)]))
-    assert_allclose(means.tr_h, np.mean(tr[(b.nominal_hz >= 250) & (b.nominal_hz <= 1250)]))
+    assert_allclose(means.tr_h, np.mean(tr[(b.nominal_hz >= 200) & (b.nominal_hz <= 1250)]))
     assert np.isnan(band_transmissibility(np.array([0.0]), np.array([1.0]))[0])
 
 

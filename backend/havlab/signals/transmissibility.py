@@ -16,10 +16,10 @@ import numpy as np
 
 from havlab.signals.spectra import Spectrum, ThirdOctaveBands, WelchAccumulator, default_nperseg
 
-# ISO 10819:2013 10.2: frequency ranges of the mean transmissibilities (band centres, inclusive). A band is counted
-# in one range only: TR_M takes the 25-200 Hz bands, TR_H the 250-1250 Hz bands.
+# ISO 10819:2013: frequency ranges of the mean transmissibilities, as inclusive limits of the band centres
+# (the 200 Hz band belongs to both ranges, as the standard's 25-200 Hz and 200-1250 Hz state).
 TR_M_BAND_HZ = (25.0, 200.0)
-TR_H_BAND_HZ = (250.0, 1250.0)
+TR_H_BAND_HZ = (200.0, 1250.0)
 
 
 def reduction_percent(rms_m_per_s2: float | np.ndarray, rms_baseline_m_per_s2: float) -> float | np.ndarray:
@@ -50,7 +50,7 @@ def band_transmissibility(baseline_band_rms: np.ndarray, band_rms_with: np.ndarr
 
 @dataclass(frozen=True)
 class TransmissibilityMeans:
-    """ISO 10819-style mean band transmissibilities TR_M (25-200 Hz) and TR_H (250-1250 Hz); NaN if no band."""
+    """ISO 10819-style mean band transmissibilities TR_M (25-200 Hz) and TR_H (200-1250 Hz); NaN if no band."""
 
     tr_m: float
     tr_h: float

@@ -51,7 +51,7 @@ class ComparisonRowPublic(BaseModel):
     weighted_reduction_percent: float | None
     band_transmissibility: list[float | None] = Field(description="per third-octave band, band RMS ratio")
     tr_m: float | None = Field(description="mean band transmissibility 25-200 Hz (ISO 10819-style)")
-    tr_h: float | None = Field(description="mean band transmissibility 250-1250 Hz (ISO 10819-style)")
+    tr_h: float | None = Field(description="mean band transmissibility 200-1250 Hz (ISO 10819-style)")
 
 
 class AhvReductionPublic(BaseModel):
