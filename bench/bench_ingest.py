@@ -124,7 +124,9 @@ def _report(title: str, size_mb: float, times: dict[str, tuple[float, float]], o
     best_ref = min(t for k, (t, _) in times.items() if k != ours)
     ratio = best_ref / times[ours][0]
     verdict = "meets" if ratio >= TARGET else "MISSES"
-    print(f"  ours / best reference throughput (wall) = {ratio:.2f}x ({verdict} the {TARGET}x target)")
+    cpu_ratio = min(c for k, (_, c) in times.items() if k != ours) / times[ours][1]
+    print(f"  ours / best reference throughput (wall) = {ratio:.2f}x ({verdict} the {TARGET}x target); "
+          f"by CPU time {cpu_ratio:.2f}x")
     return ratio
 
 
@@ -132,7 +134,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--smoke", action="store_true", help="tiny files, one repeat")
     ap.add_argument("--mb", type=float, default=100.0, help="approximate size of each file [MB]")
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args(argv)
     mb, repeat = (2.0, 1) if args.smoke else (args.mb, args.repeat)
     print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs (other processes skew wall times; "

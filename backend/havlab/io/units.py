@@ -79,7 +79,8 @@ def infer_axis(name: str) -> str | None:
 
 def all_finite(a: np.ndarray) -> bool:
     """True when every sample is finite; the sum test (no temporary array) is exact unless it overflows."""
-    total = float(np.sum(a))
+    with np.errstate(over="ignore", invalid="ignore"):
+        total = float(np.sum(a))
     return bool(np.isfinite(total)) or bool(np.isfinite(a).all())
 
 
