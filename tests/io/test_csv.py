@@ -241,3 +241,17 @@ def test_value_after_last_header_column(tmp_path: Path) -> None:
 def test_bad_user_rate(tmp_path: Path) -> None:
     with pytest.raises(RecordingError, match="sample_rate_hz must be a positive"):
         read_csv(_write(tmp_path, "a\n1\n2\n"), sample_rate_hz=-5.0)
+
+
+def test_comment_lines_and_iso_time_with_zone(tmp_path: Path) -> None:
+    rows = "".join(f"2024-01-01T10:00:00.{i * 2:03d}+01:00,{i}\n" for i in range(10))
+    rec = read_csv(_write(tmp_path, "# exported by logger X\n# sensor 1234\nTime,ax [g]\n" + rows))
+    assert rec.metadata["comments"] == "exported by logger X\nsensor 1234"
+    assert rec.sample_rate_hz == 500.0
+    assert rec.start_time is not None and rec.start_time.isoformat() == "2024-01-01T09:00:00+00:00"
+    assert_allclose(rec.channel("ax").samples, np.arange(10) * 9.80665)
+
+
+def test_crlf_and_quoted_header(tmp_path: Path) -> None:
+    rec = read_csv(_write(tmp_path, '"time","ax [g]"\r\n0,1\r\n0.001,2\r\n0.002,3\r\n'))
+    assert rec.channel_names == ("ax",) and rec.sample_rate_hz == 1000.0

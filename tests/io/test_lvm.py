@@ -147,3 +147,9 @@ def test_header_without_segments(tmp_path: Path) -> None:
     head = text[: text.index("***End_of_Header***") + 21]
     with pytest.raises(RecordingError, match="header but no data segment"):
         read_lvm(_write(tmp_path, head))
+
+
+def test_comma_separator_with_comma_decimal_refused(tmp_path: Path) -> None:
+    text = lvm_text([_seg(10)], delta_x=1e-3, separator="Comma").replace("Decimal_Separator,.", "Decimal_Separator,,")
+    with pytest.raises(RecordingError, match=r"line 5\): Separator Comma with Decimal_Separator ','"):
+        read_lvm(_write(tmp_path, text))

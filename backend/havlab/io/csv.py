@@ -1,11 +1,11 @@
 """CSV / delimited-text recordings: `read_csv(path)` over `parse_csv(stream)`.
 
 Accepted: comma, semicolon, tab or whitespace separators (detected from the header and the first rows);
-decimal point or decimal comma (detected); blank leading lines; trailing separators; a header row whose
-names may carry units (`ax [m/s^2]`, `Y (g)`, `Voltage_0 (V)`) or no header at all; an optional time
-column (`time`/`t` in s unless a unit says ms/us, `timestamp` in ms unless a unit says otherwise,
-wall-clock `HH:MM:SS:mmm` / `HH:MM:SS.fff`, or ISO 8601 date-times) from which the rate is derived
-under the rules of `havlab.io.timebase`.
+decimal point or decimal comma (detected); blank leading lines and leading "#" comment lines; trailing
+separators; a header row whose names may carry units (`ax [m/s^2]`, `Y (g)`, `Voltage_0 (V)`) or no
+header at all; an optional time column (`time`/`t` in s unless a unit says ms/us, `timestamp` in ms
+unless a unit says otherwise, wall-clock `HH:MM:SS:mmm` / `HH:MM:SS.fff`, or ISO 8601 date-times) from
+which the rate is derived under the rules of `havlab.io.timebase`.
 
 Parsing uses the pandas C engine: measured against pyarrow.csv on 4-channel vibration CSVs (bench/bench_ingest.py)
 it was the faster of the two here, with decimal comma too. Its tokenizer reads the file in blocks
@@ -14,7 +14,6 @@ it was the faster of the two here, with decimal comma too. Its tokenizer reads t
 
 from __future__ import annotations
 
-import io
 import re
 from pathlib import Path
 from typing import BinaryIO
@@ -98,7 +97,10 @@ def _parse(stream: BinaryIO, path: Path | None, *, name: str, sample_rate_hz: fl
     lines = [ln.rstrip("\r") for ln in lines]
     lines[0] = lines[0].lstrip("\ufeff")
     n_skip = 0
-    while n_skip < len(lines) and not lines[n_skip].strip(" \t;,"):
+    comments = []
+    while n_skip < len(lines) and (not lines[n_skip].strip(" \t;,") or lines[n_skip].lstrip().startswith("#")):
+        if lines[n_skip].strip(" \t;,"):
+            comments.append(lines[n_skip].lstrip()[1:].strip())
         n_skip += 1
     if n_skip >= len(lines):
         raise RecordingError("the file holds no table (only blank lines)", file=name)
@@ -142,12 +144,15 @@ def _parse(stream: BinaryIO, path: Path | None, *, name: str, sample_rate_hz: fl
             "first_data_line": str(first_line), "rows": str(n_rows), "encoding": encoding}
     if header_line is not None:
         meta["header_line"] = str(header_line)
+    if comments:
+        meta["comments"] = "\n".join(comments)
     notes: list[str] = []
     channel_names = [n for i, n in enumerate(names) if i != time_idx]
     columns = [df[n].to_numpy(dtype=np.float64) for n in channel_names]
     if not columns:
         raise RecordingError("the table holds a time column but no data channel", file=name, line=header_line)
     channel_units = [u for i, u in enumerate(units) if i != time_idx]
+    start_time = None
     if time_idx is None:
         if sample_rate_hz is None:
             raise RecordingError("the file has no time column; give the sample rate (sample_rate_hz)", file=name)
@@ -159,6 +164,9 @@ def _parse(stream: BinaryIO, path: Path | None, *, name: str, sample_rate_hz: fl
                                                      first_line)
         if start_clock:
             meta["start_clock"] = start_clock
+            if time_kind == "iso":
+                first = pd.Timestamp(start_clock.replace(",", "."))
+                start_time = first.tz_convert("UTC").to_pydatetime() if first.tzinfo is not None else None
         if time_kind == "number" and not units[time_idx] and tname.lower() in {"timestamp", "time stamp"}:
             notes.append(f"time column {tname!r} has no unit; taken as milliseconds")
         if sample_rate_hz is not None and not resample:
@@ -185,7 +193,7 @@ def _parse(stream: BinaryIO, path: Path | None, *, name: str, sample_rate_hz: fl
     channels, unit_notes = to_si(raw, file=name, sensitivity_mv_per_g=sensitivity_mv_per_g,
                                  sensitivity_mv_per_m_per_s2=sensitivity_mv_per_m_per_s2, remove_dc=remove_dc)
     return Recording(channels=channels, sample_rate_hz=rate, source_format="csv", metadata=meta,
-                     notes=(*notes, *unit_notes))
+                     start_time=start_time, notes=(*notes, *unit_notes))
 
 
 def _refuse_wide(header: str, name: str, line: int) -> None:
@@ -355,10 +363,10 @@ def _time_seconds(col: pd.Series, kind: str, unit: str, rows: list[list[str]], i
             ts = pd.to_datetime(col.str.replace(",", ".", regex=False), format="ISO8601")
         except (ValueError, TypeError) as exc:
             raise RecordingError(f"time is not an ISO 8601 date-time ({exc})", file=name, channel=col.name) from None
-        ns = ts.to_numpy().astype("datetime64[ns]").astype(np.int64)
+        t = ((ts - ts.iloc[0]) / pd.Timedelta(1, "s")).to_numpy(dtype=np.float64)
         frac = [len(re.split(r"[.,]", v.split("+")[0].rstrip("Z"))[-1]) if re.search(r"[.,]", v) else 0
                 for v in tokens]
-        return (ns - ns[0]) / 1e9, 10.0 ** -max(frac, default=0), str(col.iloc[0]).strip()
+        return t, 10.0 ** -max(frac, default=0), str(col.iloc[0]).strip()
     parts = col.str.extract(r"^\s*(\d{1,2}):(\d{2}):(\d{2})(?:([:.,])(\d+))?\s*$")
     bad = np.flatnonzero(parts[0].isna().to_numpy())
     if bad.size:
@@ -375,8 +383,3 @@ def _time_seconds(col: pd.Series, kind: str, unit: str, rows: list[list[str]], i
     t = t + 86400.0 * np.cumsum(np.diff(t, prepend=t[0]) < -43200)  # past midnight
     res = 1e-3 if colon.any() else 10.0 ** -int(digits.max(initial=0))
     return t - t[0], res, str(col.iloc[0]).strip()
-
-
-def parse_csv_text(text: str, **kwargs) -> Recording:
-    """Convenience for tests and notebooks: `parse_csv` over a str."""
-    return parse_csv(io.BytesIO(text.encode("utf-8")), **kwargs)

@@ -132,6 +132,9 @@ def parse_lvm(stream: BinaryIO, *, name: str = "<stream>", sample_rate_hz: float
     if decimal not in ".,":
         raise RecordingError(f"Decimal_Separator must be '.' or ',', not {decimal!r}", file=name,
                              line=header_raw["Decimal_Separator"][1])
+    if decimal == "," and sep == ",":
+        raise RecordingError("Separator Comma with Decimal_Separator ',' cannot be told apart", file=name,
+                             line=header_raw["Decimal_Separator"][1])
     x_columns = meta.get("X_Columns", "One").strip().lower()
     if x_columns not in {"no", "one", "multi"}:
         raise RecordingError(f"X_Columns must be No, One or Multi, not {meta['X_Columns']!r}", file=name,
