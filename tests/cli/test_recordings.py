@@ -115,3 +115,14 @@ def test_analyze_real_low_rate_csv(real_data: Path, capsys: pytest.CaptureFixtur
     assert_allclose([c["rms_m_per_s2"] for c in d["channels"]], [0.116, 0.213, 0.183], atol=1.5e-3)
     assert d["a_hv_m_per_s2"] is None and "500 Hz" in d["weighting_note"]
     assert all(c["weighted_rms_m_per_s2"] is None for c in d["channels"])
+
+
+def test_unitless_channels_get_a_hint(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    f = tmp_path / "xyz.csv"
+    np.savetxt(f, np.column_stack([_sine(1.0), _sine(2.0), _sine(3.0)]), header="x y z", comments="", fmt="%.9g")
+    code, _, err = _run(capsys, "analyze", str(f), "--sample-rate-hz", str(FS))
+    assert code == 2 and "--unitless-as" in err
+    code, out, _ = _run(capsys, "analyze", str(f), "--sample-rate-hz", str(FS), "--unitless-as", "g", "--json")
+    assert code == 0
+    rms = [c["rms_m_per_s2"] for c in json.loads(out)["channels"]]
+    assert_allclose(rms, 9.80665 * np.array([1.0, 2.0, 3.0]), rtol=1e-6)  # g -> m/s^2

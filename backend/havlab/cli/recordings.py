@@ -82,7 +82,10 @@ def _read(path: Path, args: argparse.Namespace) -> Recording:
 
 
 def _fail(command: str, err: Exception) -> int:
-    print(f"havlab {command}: {err}", file=sys.stderr)
+    hint = ""
+    if str(err).startswith("no acceleration channel"):
+        hint = "; use --sensitivity-mv-per-g N for voltage channels or --unitless-as m/s^2|g for unitless ones"
+    print(f"havlab {command}: {err}{hint}", file=sys.stderr)
     return 2
 
 

@@ -227,7 +227,7 @@ def analyse_recording(
         raise ValueError(
             "no acceleration channel to analyse: "
             + "; ".join(f"{k}: {v}" for k, v in skipped.items())
-            + " (give a sensor sensitivity for voltage channels)"
+            + " (voltage channels need a sensor sensitivity; channels without a unit need one stated)"
         )
     n = int(accel[0].samples.shape[-1])
     result = analyse_chunks(
