@@ -6,7 +6,6 @@ IMMEDIATE) otherwise; it is committed by the service that changes data, and clos
 
 from __future__ import annotations
 
-import hmac
 from collections.abc import Iterator
 from typing import Annotated
 
@@ -14,6 +13,7 @@ from fastapi import Depends, Path, Request
 from sqlalchemy.orm import Session
 
 from havlab.api.schemas.common import MAX_ID
+from havlab.api.security import bearer_token, token_matches
 from havlab.config import Settings
 from havlab.services.errors import UnauthorizedError
 from havlab.store.db import Database
@@ -78,8 +78,7 @@ def require_token(request: Request) -> None:
         return
     if request.method in READ_METHODS and not settings.read_token_required:
         return
-    scheme, _, given = request.headers.get("authorization", "").partition(" ")
-    expected = settings.api_token.get_secret_value().encode()
-    if scheme.lower() != "bearer" or not hmac.compare_digest(given.strip().encode(), expected):
+    given = bearer_token(request.headers.get("authorization"))
+    if not token_matches(given, settings.api_token.get_secret_value()):
         raise UnauthorizedError("this request needs a valid API token (Authorization: Bearer <token>)",
                                 loc=["header", "Authorization"])

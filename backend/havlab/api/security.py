@@ -68,8 +68,19 @@ def bearer_token(authorization: str | None) -> str | None:
 
 
 def token_matches(given: str | None, expected: str) -> bool:
-    """True when `given` equals `expected`, compared in constant time (hmac.compare_digest on UTF-8 bytes)."""
-    if given is None:
-        hmac.compare_digest(b"", expected.encode())  # same work whether or not a token was sent
+    """True when the header token `given` equals `expected`, compared in constant time (hmac.compare_digest).
+
+    Starlette decodes header values as Latin-1, so `given.encode("latin-1")` gives back the bytes the client
+    sent; they are compared with the UTF-8 bytes of the configured token (a non-ASCII token sent as UTF-8 by
+    curl or a script matches; encoding `given` as UTF-8 instead would turn its non-ASCII bytes into mojibake
+    and refuse the right token: found by tests/reliability/test_access_control.py).
+    """
+    want = expected.encode("utf-8")
+    try:
+        got = given.encode("latin-1") if given is not None else None
+    except UnicodeEncodeError:  # not from a real header
+        got = None
+    if got is None:
+        hmac.compare_digest(want, want)  # about the same work whether or not a token was sent
         return False
-    return hmac.compare_digest(given.encode(), expected.encode())
+    return hmac.compare_digest(got, want)
