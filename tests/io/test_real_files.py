@@ -126,3 +126,8 @@ def test_csv_drill_ms_timestamps(real_data: Path) -> None:
     raw = read_recording(p, sample_rate_hz=865.1)
     assert raw.n_samples == 25088
     assert_allclose([raw.channel(f"accel_{a}").samples.std() for a in "xyz"], [3.50, 3.56, 3.88], atol=5e-3)
+
+
+def test_uff_is_refused_clearly(real_data: Path) -> None:
+    with pytest.raises(RecordingError, match=r"Universal File Format \(UFF\) file, dataset 58"):
+        read_recording(real_data / "uff" / "pyuff__Sample_UFF58_ascii.uff")

@@ -36,6 +36,10 @@ def sniff(head: bytes, *, file: str | None) -> tuple[str, str, str]:
         raise RecordingError("the file is empty", file=file)
     if text.lstrip("\ufeff \t\r\n").startswith("LabVIEW Measurement"):
         return "lvm", text, encoding
+    first = [ln.strip() for ln in text.split("\n", 8)[:8] if ln.strip()][:2]
+    if len(first) == 2 and first[0] == "-1" and first[1].isdigit():
+        raise RecordingError(f"this is a Universal File Format (UFF) file, dataset {first[1]}; HAVlab reads CSV, "
+                             "LVM and TDMS", file=file)
     return "csv", text, encoding
 
 
