@@ -3,8 +3,9 @@
 1. Numerical integration of z' = A z + B u(t) (M x'' + C x' + K x = b F in first-order form) with
    `scipy.integrate.solve_ivp`. The chains have over-damped poles near 2 and 7 kHz next to a 7 Hz arm mode, so
    they are stiff: LSODA (ODEPACK; switches between Adams and BDF on detected stiffness) with the constant
-   Jacobian A, rtol 1e-11 and a per-state atol of rtol x the state's largest magnitude (the magnitudes taken from
-   solution 2: tolerance scaling only). LSODA was chosen over Radau and BDF after measuring all three: for the same
+   Jacobian A, rtol 1e-11 for steps and impulses (1e-9 sines/sweeps, 1e-7 sampled signals: IVP_RTOL_BY_KIND)
+   and a per-state atol of rtol x the state's largest magnitude (the magnitudes taken from solution 2:
+   tolerance scaling only). LSODA was chosen over Radau and BDF after measuring all three: for the same
    agreement it is 5-10x faster here (Radau rtol 1e-9: 6e-9 in 0.19 s; LSODA rtol 1e-11: 8e-10 in 0.04 s).
 2. The exact discretisation of the state-space model through the matrix exponential, first-order hold of the
    input between samples (`exact_states`: python-control `forced_response`'s algorithm, with its time loop run
@@ -41,19 +42,25 @@ INPUT_KINDS: tuple[str, ...] = ("step", "impulse", "sine", "sweep", "signal")
 DEFAULT_DURATION_S = 0.5
 DEFAULT_SAMPLE_RATE_HZ = 20_000.0
 IVP_METHOD = "LSODA"
-IVP_RTOL = 1e-11
+#: solve_ivp rtol per input kind: tight where both solvers see the same input (the difference is then the
+#: solvers' alone), looser where the input reconstruction differs anyway (analytic vs first-order hold, spline
+#: vs first-order hold): a tighter rtol there only costs time (measured: 3x the evaluations for no change).
+IVP_RTOL_BY_KIND = {"step": 1e-11, "impulse": 1e-11, "sine": 1e-9, "sweep": 1e-9, "signal": 1e-7}
+IVP_RTOL = IVP_RTOL_BY_KIND["step"]
 #: Settling band of `settling_time_s`, a fraction of the peak magnitude (2 %).
 SETTLING_FRACTION = 0.02
 
 
 @dataclass(frozen=True)
 class SolverSettings:
-    """How the two solvers ran: solve_ivp method and tolerances, and the discretisation used."""
+    """How the two solvers ran: solve_ivp method and tolerances, the number of leading samples it was run over
+    (all, unless `ivp_max_samples` limited the cross-check), and the discretisation used."""
 
     ivp_method: str
     ivp_rtol: float
     ivp_atol: tuple[float, ...]
     ivp_nfev: int
+    ivp_samples: int
     discretisation: str
 
 
@@ -82,7 +89,8 @@ class TimeResponse:
     """Response of every segment (rows, index 0 = segment 1) on `time_s`.
 
     displacement_m, velocity_m_per_s, acceleration_m_per_s2: (n, N) from the exact state-space discretisation;
-    acceleration_ivp_m_per_s2: (n, N) from solve_ivp. solver_max_difference: the largest |difference| of the
+    acceleration_ivp_m_per_s2: (n, M) from solve_ivp over the first M = solver.ivp_samples samples (M = N unless
+    limited by `ivp_max_samples`). solver_max_difference: the largest |difference| of the
     accelerations divided by the largest peak acceleration over all segments (dimensionless).
     """
 
@@ -218,6 +226,7 @@ def _simulate(
     excitation: str,
     kind: str,
     analytic: Callable[[float], float] | None = None,
+    ivp_max_samples: int | None = None,
 ) -> TimeResponse:
     n = params.n_dof
     sm = state_matrices(params, excitation=excitation)
@@ -226,11 +235,14 @@ def _simulate(
 
     scale = np.max(np.abs(z_exact), axis=1)
     scale = np.where(scale > 0, scale, max(float(np.max(scale)), 1e-300))
-    atol = IVP_RTOL * scale
+    rtol = IVP_RTOL_BY_KIND[kind]
+    atol = rtol * scale
+    m_ivp = t.size if ivp_max_samples is None else max(2, min(t.size, int(ivp_max_samples)))
+    t_ivp, u_ivp = t[:m_ivp], u[:m_ivp]
     a_mat, b_vec = sm.a, sm.b[:, 0]
 
-    if np.all(u == u[0]):  # constant input (step, impulse): both solvers see exactly the same input
-        bu = b_vec * float(u[0])
+    if np.all(u_ivp == u_ivp[0]):  # constant input (step, impulse): both solvers see exactly the same input
+        bu = b_vec * float(u_ivp[0])
 
         def rhs(time: float, z: np.ndarray) -> np.ndarray:
             return a_mat @ z + bu
@@ -239,21 +251,21 @@ def _simulate(
         # A smooth input for the integrator (the analytic function where there is one, else a cubic spline
         # through the samples): a piecewise-linear input has a kink at every sample, which costs an implicit
         # integrator ~100x more steps for no gain.
-        u_fun = analytic if analytic is not None else CubicSpline(t, u)
+        u_fun = analytic if analytic is not None else CubicSpline(t_ivp, u_ivp)
 
         def rhs(time: float, z: np.ndarray) -> np.ndarray:
             return a_mat @ z + b_vec * float(u_fun(time))
 
     sol = solve_ivp(
-        rhs, (float(t[0]), float(t[-1])), z0, method=IVP_METHOD, t_eval=t, rtol=IVP_RTOL, atol=atol,
+        rhs, (float(t_ivp[0]), float(t_ivp[-1])), z0, method=IVP_METHOD, t_eval=t_ivp, rtol=rtol, atol=atol,
         jac=lambda time, z: a_mat,
     )
     if not sol.success:  # pragma: no cover - LSODA on a linear, stable system does not fail
         raise RuntimeError(f"solve_ivp failed: {sol.message}")
-    acc_ivp = sm.c[2 * n :] @ sol.y + sm.d[2 * n :] @ u[None, :]
+    acc_ivp = sm.c[2 * n :] @ sol.y + sm.d[2 * n :] @ u_ivp[None, :]
 
     disp, vel, acc = y_exact[:n], y_exact[n : 2 * n], y_exact[2 * n :]
-    diff = np.max(np.abs(acc - acc_ivp), axis=1)
+    diff = np.max(np.abs(acc[:, :m_ivp] - acc_ivp), axis=1)
     peaks = np.max(np.abs(acc), axis=1)
     overall_peak = float(np.max(peaks))
     metrics = []
@@ -290,9 +302,10 @@ def _simulate(
         solver_max_difference_m_per_s2=max_diff,
         solver=SolverSettings(
             ivp_method=IVP_METHOD,
-            ivp_rtol=IVP_RTOL,
+            ivp_rtol=rtol,
             ivp_atol=tuple(float(a) for a in atol),
             ivp_nfev=int(sol.nfev),
+            ivp_samples=m_ivp,
             discretisation=discretisation,
         ),
         metrics=tuple(metrics),
@@ -311,6 +324,7 @@ def time_response(
     start_hz: float | None = None,
     end_hz: float | None = None,
     signal: np.ndarray | None = None,
+    ivp_max_samples: int | None = None,
 ) -> TimeResponse:
     """Response of the chain to a standard input or a sampled signal, by both solvers.
 
@@ -318,6 +332,8 @@ def time_response(
     (amplitude, frequency_hz), "sweep" (amplitude, logarithmic start_hz -> end_hz over duration_s) or "signal"
     (`signal` sampled at `sample_rate_hz`, scaled by `amplitude`; duration_s is then its length).
     excitation: "force" (F on the outermost mass) or "motion" (handle acceleration, see statespace).
+    ivp_max_samples: run the solve_ivp cross-check over the first this many samples only (None: all). A
+    broadband sampled signal costs the integrator ~20-60 evaluations per sample, so services limit it.
     """
     excitation = check_excitation(excitation)
     if not np.isfinite(amplitude):
@@ -344,7 +360,7 @@ def time_response(
     z0 = np.zeros(2 * n)
     if kind == "impulse":
         z0 = state_matrices(params, excitation=excitation).b[:, 0] * float(amplitude)
-    return _simulate(params, t, u, z0, excitation, kind, analytic)
+    return _simulate(params, t, u, z0, excitation, kind, analytic, ivp_max_samples)
 
 
 def step_response(params: ParameterSet, amplitude: float = 1.0, **kwargs: float | str) -> TimeResponse:
