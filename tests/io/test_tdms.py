@@ -101,3 +101,11 @@ def test_non_finite_sample(tmp_path: Path) -> None:
     p = _write(tmp_path / "r.tdms", {"G": {"a": (data, _props(100.0))}})
     with pytest.raises(RecordingError, match=r"r\.tdms \(channel 'a'\): sample 3 is not a finite number"):
         read_tdms(p)
+
+
+def test_timestamp_channel_left_out(tmp_path: Path) -> None:
+    stamps = START + np.arange(6) * np.timedelta64(10, "ms")
+    p = _write(tmp_path / "r.tdms", {"G": {"Time": (stamps, {}), "a": (np.arange(6.0), _props(100.0))}})
+    rec = read_tdms(p)
+    assert rec.channel_names == ("a",)
+    assert any("'Time' holds datetime64" in n for n in rec.notes)

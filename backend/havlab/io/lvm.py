@@ -256,7 +256,7 @@ def _last_blank_line(stream: BinaryIO, start: int, marker: int, name: str, seg: 
     if not matches:
         raise RecordingError(f"cannot tell where the data of segment {seg} end (no blank line before the next "
                              "segment header)", file=name)
-    return lo + matches[-1].start()  # offset of the blank line's leading "\n" within the file, minus 1, plus 1
+    return lo + matches[-1].start()  # just after the last data row's newline (window[0] is an added "\n")
 
 
 class _Window(io.RawIOBase):

@@ -132,7 +132,13 @@ def _read_group(tdms: TdmsFile, group: str | None, shown: str, sample_rate_hz: f
                 props = ", ".join(f"{k}={_prop_str(v)}" for k, v in c.properties.items()
                                   if k in {"unit_string", "Value", "wf_increment"})
                 meta[f"other_group.{g.name}/{c.name}"] = f"{len(c)} samples" + (f"; {props}" if props else "")
-    chans = [c for c in chosen.channels() if len(c) > 0]
+    chans = []
+    for c in chosen.channels():
+        kind = np.dtype(c.dtype).kind if c.dtype is not None else "?"
+        if len(c) > 0 and kind not in "iufb":
+            notes.append(f"channel {c.name!r} holds {np.dtype(c.dtype)} values, not numbers, and was left out")
+        elif len(c) > 0:
+            chans.append(c)
     if not chans:
         raise RecordingError(f"group {chosen.name!r} holds no samples", file=shown)
     for c in chosen.channels():
