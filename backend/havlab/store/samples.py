@@ -2,8 +2,9 @@
 
 Level 0 holds the samples, CHUNK_VALUES float32 per row. Level L >= 1 holds, for consecutive blocks of
 `block_size(L) = PYRAMID_BASE * PYRAMID_FACTOR**(L-1)` samples, the interleaved (min, max) of the block, again
-CHUNK_VALUES float32 per row. A window of a 30-million-sample channel drawn with 4000 points reads one level
-whose blocks are at most as long as one bucket, i.e. at most PYRAMID_FACTOR * 2000 blocks: a few tens of kB.
+CHUNK_VALUES float32 per row. A window of a 30-million-sample channel drawn with 4000 points (2000 min/max
+buckets) reads the coarsest level whose blocks are at most a quarter of a bucket: at most
+4 * PYRAMID_FACTOR * 2000 blocks, i.e. 512 kB or less, whatever the recording's length.
 Rows live in the database (not files) so they commit and roll back with the recording on SQLite and PostgreSQL
 alike and every API process sees them. Written by hand: no library keeps a min/max pyramid inside SQL rows.
 """
@@ -25,7 +26,9 @@ CHUNK_VALUES = 65536  # float32 values per row: 256 KiB
 PYRAMID_BASE = 64  # samples per block at level 1
 PYRAMID_FACTOR = 8  # level L+1 blocks = PYRAMID_FACTOR level-L blocks
 PYRAMID_TOP_BLOCKS = 512  # no further level once a level has at most this many blocks
-LTTB_MAX_SAMPLES = 1 << 20  # windows up to this many samples are decimated from raw samples with MinMaxLTTB
+LTTB_MAX_SAMPLES = 1 << 18  # windows up to this many samples are decimated from raw samples with MinMaxLTTB
+#: pyramid blocks at most 1/MIN_BLOCKS_PER_BUCKET of a bucket, so rounding buckets to whole blocks costs <= 20 %
+MIN_BLOCKS_PER_BUCKET = 4
 INSERT_BATCH = 32  # rows per INSERT statement (bounds the memory of one statement to ~8 MiB)
 DTYPE = np.dtype("<f4")
 
@@ -231,7 +234,8 @@ def window(
     if n <= max_points:
         x = _read_values(session, recording_id, channel_index, 0, a, b, DTYPE)
         return SampleWindow(np.arange(a, b) / fs, x, "raw", a, b, 0, 0.0)
-    levels = [lv for lv in expected_rows(n_samples) if lv >= 1 and block_size(lv) <= n / (max_points // 2)]
+    per_bucket = n / (max_points // 2)
+    levels = [lv for lv in expected_rows(n_samples) if lv >= 1 and block_size(lv) * MIN_BLOCKS_PER_BUCKET <= per_bucket]
     if n <= LTTB_MAX_SAMPLES or not levels:
         from tsdownsample import MinMaxLTTBDownsampler
 

@@ -136,7 +136,7 @@ def get_samples(
     max_points: Annotated[int, Query(ge=4, le=MAX_POINTS, description="most points returned")] = 4000,
 ) -> JSONResponse:
     """Samples of one channel between start_s and end_s: every sample when they are at most max_points, else
-    MinMaxLTTB (windows up to about 1 M samples) or per-bucket min and max from the stored pyramid."""
+    MinMaxLTTB (windows up to 2^18 samples) or per-bucket min and max from the stored pyramid."""
     w = svc.samples_window(session, recording, channel=channel, start_s=start_s, end_s=end_s, max_points=max_points)
     r, fs = w.result, recording.sample_rate_hz
     values = r.values.astype(float)
