@@ -52,7 +52,7 @@ def test_one_header_only(tmp_path: Path) -> None:
     segs = [_seg(64), _seg(64)]
     rec = read_lvm(_write(tmp_path, lvm_text(segs, delta_x=1e-3, one_header_only=True)))
     assert rec.n_samples == 128
-    assert any("header states 64 samples, the file holds 128" in n for n in rec.notes)
+    assert any("header states 64 samples for" in n and "the file holds 128" in n for n in rec.notes)
 
 
 def test_units_g_and_voltage(tmp_path: Path) -> None:

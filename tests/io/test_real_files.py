@@ -37,7 +37,7 @@ def test_lvm_long_single_header(real_data: Path) -> None:
                     atol=5e-4)
     assert_allclose([rec.channel("m_2").samples.mean(), rec.channel("m_2").samples.std()], [0.2433, 0.232],
                     atol=5e-4)
-    assert any("8192 samples, the file holds 16384" in n for n in rec.notes)
+    assert any("8192 samples for 'F', 'm_1', 'm_2', the file holds 16384" in n for n in rec.notes)
 
 
 def test_lvm_comma_separated_unequal_channels(real_data: Path) -> None:

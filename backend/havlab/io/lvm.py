@@ -396,6 +396,8 @@ def _combine(segments: list[_Segment], decimal: str, sep: str, sample_rate_hz: f
              notes: list[str]) -> tuple[list[tuple[RawChannel, float]], dict[str, str]]:
     """Concatenate same-layout segments, then keep the channels sharing the main rate and length."""
     layouts = []
+    snaps: dict[tuple[str, float], list[str]] = {}
+    counts: dict[tuple[int, int], list[str]] = {}
     for seg in segments:
         layout = []
         for k, ch in enumerate(seg.columns):
@@ -407,10 +409,12 @@ def _combine(segments: list[_Segment], decimal: str, sep: str, sample_rate_hz: f
             else:
                 rate, snapped = rate_from_interval(dx, file=name, line=None, channel=ch)
                 if snapped and seg.index == 1:
-                    notes.append(f"channel {ch!r}: Delta_X {dx} s taken as {rate:.10g} Hz (nearest clock rate "
-                                 "within the printed digits)")
+                    snaps.setdefault((dx, rate), []).append(ch)
             layout.append((ch, _per_channel(seg, "Y_Unit_Label", k), rate))
         layouts.append(tuple(layout))
+    for (dx, rate), chs in snaps.items():
+        notes.append(f"Delta_X {dx} s of {', '.join(map(repr, chs))} taken as {rate:.10g} Hz (the clock rate "
+                     "within the printed digits)")
     if sample_rate_hz is not None:
         notes.append(f"sample rate {float(sample_rate_hz):.10g} Hz given by the user; Delta_X ignored")
     main = layouts[0]
@@ -425,9 +429,11 @@ def _combine(segments: list[_Segment], decimal: str, sep: str, sample_rate_hz: f
         props = {"X0": _per_channel(used[0], "X0", k), "Delta_X": _per_channel(used[0], "Delta_X", k),
                  "Samples": _per_channel(used[0], "Samples", k)}
         if declared and declared != samples.size:
-            notes.append(f"channel {ch!r}: the header states {declared} samples, the file holds {samples.size} "
-                         "(LabVIEW's one-header-only mode appends later writes); all rows kept")
+            counts.setdefault((declared, samples.size), []).append(ch)
         channels.append((RawChannel(ch, unit, samples, {k2: v for k2, v in props.items() if v}), rate))
+    for (declared, held), chs in counts.items():
+        notes.append(f"the header states {declared} samples for {', '.join(map(repr, chs))}, the file holds {held} "
+                     "(LabVIEW's one-header-only mode appends later writes); all rows kept")
     if len(used) > 1:
         notes.append(f"{len(used)} segments concatenated")
     if not channels or all(rc.samples.size == 0 for rc, _ in channels):
