@@ -13,9 +13,11 @@ from havlab.api.routes import (
     comparisons,
     examples,
     health,
+    isolators,
     materials,
     parameter_sets,
     recordings,
+    reports,
     simulations,
 )
 
@@ -30,4 +32,6 @@ ROUTERS: list[APIRouter] = [
     simulations.router,
     comparisons.router,
     examples.router,
+    isolators.router,
+    reports.router,
 ]

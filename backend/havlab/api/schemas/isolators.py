@@ -1,0 +1,229 @@
+"""Schemas of /api/isolators: predict a ride at each arm segment, fit an isolator, explore designs (issue 6)."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, Field, model_validator
+
+from havlab.api.schemas.common import MAX_ID
+
+Id = Annotated[int, Field(ge=1, le=MAX_ID)]
+Channel = Annotated[str | None, Field(default=None, max_length=300,
+                                       description="channel index or name; default the first")]
+HandPreset = Literal["paper-4dof", "paper-5dof-isolator"]
+
+
+class _Hand(BaseModel):
+    hand_parameter_set_id: Id | None = Field(default=None, description="stored hand chain; default the preset")
+    hand_preset: HandPreset | None = Field(default=None, description='hand preset (default "paper-4dof")')
+
+
+class IsolatorValues(BaseModel):
+    """An isolator given by value (paper Table 1 row 5)."""
+
+    mass_kg: float | None = Field(default=None, gt=0, allow_inf_nan=False,
+                                  description="m5 [kg] (does not enter under handle motion; default 0.0149)")
+    stiffness_n_per_m: float = Field(gt=0, allow_inf_nan=False, description="k5 [N/m]")
+    damping_ns_per_m: float = Field(ge=0, allow_inf_nan=False, description="c5 [N s/m]")
+
+
+class PredictCreate(_Hand):
+    recording_id: Id = Field(description="the ride: a stored recording of handle acceleration")
+    channel: Channel = None
+    material_id: Id | None = Field(default=None, description="catalogue material as the isolator")
+    isolator: IsolatorValues | None = Field(default=None, description="or an isolator given by value")
+    method: Literal["auto", "frequency", "spectral", "time"] = Field(
+        default="auto", description="auto: convolution up to 2^21 samples, spectral (one FFT) beyond")
+    preview_s: float = Field(default=1.0, gt=0, le=10, allow_inf_nan=False,
+                             description="length of the predicted-signal preview [s]")
+
+
+class PredictSegment(BaseModel):
+    index: int
+    name: str
+    bare_rms_m_per_s2: float | None
+    bare_weighted_rms_m_per_s2: float | None
+    isolated_rms_m_per_s2: float | None
+    isolated_weighted_rms_m_per_s2: float | None
+    reduction_percent: float | None
+    weighted_reduction_percent: float | None
+
+
+class PredictIsolator(BaseModel):
+    name: str
+    material_id: int | None
+    mass_kg: float
+    stiffness_n_per_m: float
+    damping_ns_per_m: float
+
+
+class PredictPreview(BaseModel):
+    time_s: list[float | None]
+    decimation: int = Field(description="every n-th sample is shown")
+    handle_m_per_s2: list[float | None]
+    bare_m_per_s2: dict[str, list[float | None]]
+    isolated_m_per_s2: dict[str, list[float | None]] | None
+
+
+class PredictPublic(BaseModel):
+    """Predicted RMS [m/s^2] per segment, bare and with the isolator, and the reductions [%]."""
+
+    recording_id: int
+    recording_name: str
+    channel: str
+    sample_rate_hz: float
+    n_samples: int
+    duration_s: float
+    method: str
+    hand: str
+    isolator: PredictIsolator | None
+    handle_rms_m_per_s2: float | None
+    handle_weighted_rms_m_per_s2: float | None
+    segments: list[PredictSegment]
+    preview: PredictPreview
+    elapsed_s: float
+
+
+class FitCreate(_Hand):
+    bare_recording_id: Id = Field(description="ride on the bare handle")
+    isolator_recording_id: Id = Field(description="same ride with the isolator, accelerometer on the isolator")
+    channel: Channel = None
+    band_min_hz: float = Field(default=6.3, ge=0.5, le=20000, allow_inf_nan=False, description="lowest band [Hz]")
+    band_max_hz: float = Field(default=1250.0, ge=0.5, le=20000, allow_inf_nan=False, description="highest band [Hz]")
+    noise_floor_db: float = Field(default=-50.0, ge=-150, le=0, allow_inf_nan=False,
+                                  description="bands this far below the strongest band are dropped [dB]")
+    material_id: Id | None = Field(default=None, description="material to store the values on (default: the "
+                                   "isolator recording's material)")
+    store: bool = Field(default=True, description="write the fitted values to the material")
+
+    @model_validator(mode="after")
+    def _bands(self) -> FitCreate:
+        if self.band_max_hz < self.band_min_hz:
+            raise ValueError(f"band_max_hz ({self.band_max_hz}) is below band_min_hz ({self.band_min_hz})")
+        return self
+
+
+class FitBand(BaseModel):
+    nominal_hz: float
+    measured: float | None = Field(description="isolator / bare band RMS ratio")
+    model: float | None = Field(description="fitted model's band ratio")
+    used: bool
+
+
+class Curve(BaseModel):
+    frequencies_hz: list[float | None]
+    transmissibility: list[float | None]
+
+
+class MaterialRef(BaseModel):
+    id: int
+    name: str
+
+
+class FitPublic(BaseModel):
+    """Fitted isolator stiffness [N/m] and damping [N s/m] with 1-sigma uncertainties and fit quality."""
+
+    bare_recording_id: int
+    isolator_recording_id: int
+    bare_channel: str
+    isolator_channel: str
+    hand: str
+    stiffness_n_per_m: float
+    damping_ns_per_m: float
+    stiffness_uncertainty_n_per_m: float | None
+    damping_uncertainty_ns_per_m: float | None
+    correlation: float | None
+    r_squared: float | None
+    rms_log_error_db: float | None
+    n_bands: int
+    band_range_hz: list[float]
+    noise_floor_db: float
+    bands: list[FitBand]
+    model_curve: Curve
+    measured_reduction_percent: float | None
+    predicted_reduction_percent: float | None
+    measured_weighted_reduction_percent: float | None
+    predicted_weighted_reduction_percent: float | None
+    properties_source: str = Field(description='e.g. "fitted from recordings 12 and 13"')
+    material: MaterialRef | None
+    stored: bool
+    warnings: list[str]
+    elapsed_s: float
+
+
+class DesignCreate(_Hand):
+    recording_id: Id = Field(description="the ride whose spectrum the design is for")
+    channel: Channel = None
+    stiffness_min_n_per_m: float = Field(default=1e3, gt=0, le=1e9, allow_inf_nan=False)
+    stiffness_max_n_per_m: float = Field(default=1e6, gt=0, le=1e9, allow_inf_nan=False)
+    damping_min_ns_per_m: float = Field(default=1.0, gt=0, le=1e6, allow_inf_nan=False)
+    damping_max_ns_per_m: float = Field(default=1e3, gt=0, le=1e6, allow_inf_nan=False)
+    n_stiffness: int = Field(default=41, ge=2, le=200)
+    n_damping: int = Field(default=41, ge=2, le=200)
+    sensitivity_fraction: float = Field(default=0.2, gt=0, lt=1, description="hand parameters changed by +/- this")
+    design_stiffness_n_per_m: float | None = Field(default=None, gt=0, allow_inf_nan=False,
+                                                   description="design for the tornado (default: the optimum)")
+    design_damping_ns_per_m: float | None = Field(default=None, ge=0, allow_inf_nan=False)
+
+    @model_validator(mode="after")
+    def _ranges(self) -> DesignCreate:
+        if self.stiffness_max_n_per_m <= self.stiffness_min_n_per_m:
+            raise ValueError("stiffness_max_n_per_m must be above stiffness_min_n_per_m")
+        if self.damping_max_ns_per_m <= self.damping_min_ns_per_m:
+            raise ValueError("damping_max_ns_per_m must be above damping_min_ns_per_m")
+        return self
+
+
+class DesignPointPublic(BaseModel):
+    stiffness_n_per_m: float
+    damping_ns_per_m: float
+    reduction_percent: float | None
+    weighted_rms_m_per_s2: float | None
+    on_boundary: bool = Field(description="on the edge of the searched box")
+
+
+class DesignMaterial(BaseModel):
+    id: int
+    name: str
+    stiffness_n_per_m: float
+    damping_ns_per_m: float
+    properties_origin: str | None
+    reduction_percent: float | None
+    in_range: bool
+
+
+class TornadoBar(BaseModel):
+    parameter: str
+    segment: str
+    field: str
+    index: int
+    low_reduction_percent: float | None
+    high_reduction_percent: float | None
+    swing_percent: float | None
+
+
+class SensitivityPublic(BaseModel):
+    stiffness_n_per_m: float
+    damping_ns_per_m: float
+    fraction: float
+    baseline_reduction_percent: float | None
+    bars: list[TornadoBar]
+
+
+class DesignPublic(BaseModel):
+    """reduction_percent[i][j] [%] of the Wh-weighted finger acceleration for stiffness[i] x damping[j]."""
+
+    recording_id: int
+    recording_name: str
+    channel: str
+    hand: str
+    bare_weighted_rms_m_per_s2: float | None
+    stiffness_n_per_m: list[float | None]
+    damping_ns_per_m: list[float | None]
+    reduction_percent: list[list[float | None]]
+    best_on_grid: DesignPointPublic
+    optimum: DesignPointPublic
+    materials: list[DesignMaterial]
+    sensitivity: SensitivityPublic
+    elapsed_s: float

@@ -1,0 +1,397 @@
+"""Model meets measurement (issue 6): predict a stored ride at every arm segment, fit an isolator from two stored
+rides, explore isolator designs for a stored ride's spectrum. Numerics in `havlab.isolators`; this module fetches
+samples, parameter sets and materials, turns core errors into InvalidInputError, and writes fitted values back.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any
+
+import numpy as np
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from havlab.biodynamics import PAPER_ISOLATOR, ParameterError, ParameterSet, get_preset, with_isolator
+from havlab.isolators import (
+    DesignError,
+    FitError,
+    RideError,
+    compare_ride,
+    design_grid,
+    design_spectrum,
+    fit_isolator_spectra,
+    isolated_transmissibility,
+    predict_ride,
+    ride_spectrum,
+    sensitivity,
+    weighted_reduction_percent,
+)
+from havlab.services.errors import InvalidInputError
+from havlab.services.materials import get_material
+from havlab.services.parameter_sets import get_parameter_set, to_parameter_set
+from havlab.services.recordings import find_channel, get_recording
+from havlab.signals.analysis import ACCELERATION_UNIT
+from havlab.store import samples
+from havlab.store.tables import ChannelRow, Material, RecordingRow
+
+DEFAULT_HAND_PRESET = "paper-4dof"
+#: Rides up to this many samples go through the convolution path (signals, peaks); longer ones the spectral path.
+AUTO_FREQUENCY_MAX_SAMPLES = 1 << 21
+TIME_PATH_MAX_SAMPLES = 1 << 19
+PREVIEW_S = 1.0
+PREVIEW_MAX_POINTS = 2000
+MIN_SAMPLES = 64
+
+
+def _num(v: float | None) -> float | None:
+    return None if v is None or not math.isfinite(v) else float(v)
+
+
+def _list(a: np.ndarray) -> list[float | None]:
+    return [_num(float(v)) for v in np.asarray(a, dtype=float).ravel()]
+
+
+# ---------------------------------------------------------------------------------------------- inputs
+
+
+def resolve_hand(session: Session, *, parameter_set_id: int | None, preset: str | None) -> ParameterSet:
+    """The hand chain: a stored parameter set, or a preset by name (default paper-4dof)."""
+    if parameter_set_id is not None:
+        return to_parameter_set(get_parameter_set(session, parameter_set_id))
+    try:
+        return get_preset(preset or DEFAULT_HAND_PRESET)
+    except KeyError as e:
+        raise InvalidInputError(str(e.args[0]), loc=["body", "hand_preset"]) from None
+
+
+def _isolator_from_material(m: Material) -> dict[str, Any]:
+    if m.stiffness_n_per_m is None or m.damping_ns_per_m is None:
+        raise InvalidInputError(
+            f"material {m.name!r} has no known stiffness and damping yet: enter them, or fit them from two "
+            "recordings (POST /api/isolators/fit)", loc=["body", "material_id"])
+    return {
+        "name": m.name,
+        "material_id": m.id,
+        "mass_kg": m.mass_kg if m.mass_kg is not None else PAPER_ISOLATOR["mass_kg"],
+        "stiffness_n_per_m": m.stiffness_n_per_m,
+        "damping_ns_per_m": m.damping_ns_per_m,
+        "properties_origin": m.properties_origin,
+    }
+
+
+def _with_isolator(hand: ParameterSet, iso: dict[str, Any]) -> ParameterSet:
+    try:
+        return with_isolator(hand, mass_kg=iso["mass_kg"], stiffness_n_per_m=iso["stiffness_n_per_m"],
+                             damping_ns_per_m=iso["damping_ns_per_m"], name=f"{hand.name} + {iso['name']}")
+    except ParameterError as e:
+        raise InvalidInputError(str(e), loc=["body", "isolator", e.field]) from None
+
+
+def _accel_channel(row: RecordingRow, channel: str | None, loc: list[str | int]) -> ChannelRow:
+    try:
+        ch = find_channel(row, channel)
+    except InvalidInputError as e:
+        raise InvalidInputError(e.message, loc=loc) from None
+    if ch.unit != ACCELERATION_UNIT:
+        raise InvalidInputError(
+            f"channel {ch.name!r} of recording {row.id} is in {ch.unit!r}, not acceleration ({ACCELERATION_UNIT}); "
+            "choose an acceleration channel", loc=loc)
+    if row.n_samples < MIN_SAMPLES:
+        raise InvalidInputError(f"recording {row.id} has {row.n_samples} samples; a ride needs at least "
+                                f"{MIN_SAMPLES}", loc=loc)  # fmt: skip
+    return ch
+
+
+def _load(session: Session, row: RecordingRow, ch: ChannelRow) -> np.ndarray:
+    return samples.load_channel(session, row.id, ch.index, dtype=np.float32)
+
+
+# ---------------------------------------------------------------------------------------------- predict
+
+
+def predict(
+    session: Session,
+    recording_id: int,
+    *,
+    channel: str | None = None,
+    hand_parameter_set_id: int | None = None,
+    hand_preset: str | None = None,
+    material_id: int | None = None,
+    isolator: dict[str, float] | None = None,
+    method: str = "auto",
+    preview_s: float = PREVIEW_S,
+) -> dict[str, Any]:
+    """Each segment's predicted RMS and Wh-weighted RMS [m/s^2] for the bare hand and (with a material or an inline
+    isolator) the hand + isolator, under the recorded handle acceleration; reductions in %; a short preview of
+    the predicted signals. method: auto (convolution up to 2^21 samples, spectral beyond), frequency, spectral,
+    time (at most 2^19 samples)."""
+    row = get_recording(session, recording_id)
+    ch = _accel_channel(row, channel, ["body", "channel"])
+    hand = resolve_hand(session, parameter_set_id=hand_parameter_set_id, preset=hand_preset)
+    iso: dict[str, Any] | None = None
+    if material_id is not None and isolator is not None:
+        raise InvalidInputError("give either material_id or isolator, not both", loc=["body", "isolator"])
+    if material_id is not None:
+        iso = _isolator_from_material(get_material(session, material_id))
+    elif isolator is not None:
+        iso = {"name": "isolator", "material_id": None, "properties_origin": None,
+               "mass_kg": isolator.get("mass_kg") or PAPER_ISOLATOR["mass_kg"], **{k: isolator[k] for k in
+               ("stiffness_n_per_m", "damping_ns_per_m")}}  # fmt: skip
+    if method == "auto":
+        method = "frequency" if row.n_samples <= AUTO_FREQUENCY_MAX_SAMPLES else "spectral"
+    if method == "time" and row.n_samples > TIME_PATH_MAX_SAMPLES:
+        raise InvalidInputError(f"the time path is a check for short rides (at most {TIME_PATH_MAX_SAMPLES} "
+                                f"samples); this one has {row.n_samples}: use 'frequency' or 'spectral'",
+                                loc=["body", "method"])  # fmt: skip
+    fs = row.sample_rate_hz
+    x = _load(session, row, ch)
+    t0 = time.perf_counter()
+    try:
+        bare = predict_ride(hand, x, fs=fs, method=method)
+        isolated = predict_ride(_with_isolator(hand, iso), x, fs=fs, method=method) if iso else None
+        n_prev = min(x.size, max(MIN_SAMPLES, int(preview_s * fs)))
+        prev_bare = predict_ride(hand, x[:n_prev], fs=fs, keep_signals=True)
+        prev_iso = predict_ride(_with_isolator(hand, iso), x[:n_prev], fs=fs, keep_signals=True) if iso else None
+    except RideError as e:
+        raise InvalidInputError(str(e), loc=["body", "recording_id"]) from None
+    elapsed = time.perf_counter() - t0
+    cmp = compare_ride(bare, isolated)
+    nh = hand.n_dof
+    segments = []
+    for i in range(nh):
+        b = bare.segments[i]
+        item: dict[str, Any] = {
+            "index": b.index, "name": b.name,
+            "bare_rms_m_per_s2": _num(b.rms_m_per_s2), "bare_weighted_rms_m_per_s2": _num(b.weighted_rms_m_per_s2),
+            "isolated_rms_m_per_s2": None, "isolated_weighted_rms_m_per_s2": None,
+            "reduction_percent": None, "weighted_reduction_percent": None,
+        }
+        if isolated is not None:
+            r = cmp.reductions[i]
+            item.update(isolated_rms_m_per_s2=_num(r.isolated_rms_m_per_s2),
+                        isolated_weighted_rms_m_per_s2=_num(r.isolated_weighted_rms_m_per_s2),
+                        reduction_percent=_num(r.reduction_percent),
+                        weighted_reduction_percent=_num(r.weighted_reduction_percent))  # fmt: skip
+        segments.append(item)
+    step = max(1, -(-n_prev // PREVIEW_MAX_POINTS))  # ceil: at most PREVIEW_MAX_POINTS points
+    preview = {
+        "time_s": _list(np.arange(0, n_prev, step) / fs),
+        "decimation": step,
+        "handle_m_per_s2": _list(prev_bare.acceleration_m_per_s2[-1, ::step]),
+        "bare_m_per_s2": {hand.segment_names[i]: _list(prev_bare.acceleration_m_per_s2[i, ::step])
+                          for i in range(nh)},
+        "isolated_m_per_s2": None if prev_iso is None else {
+            hand.segment_names[i]: _list(prev_iso.acceleration_m_per_s2[i, ::step]) for i in range(nh)},
+    }
+    return {
+        "recording_id": row.id,
+        "recording_name": row.name,
+        "channel": ch.name,
+        "sample_rate_hz": fs,
+        "n_samples": row.n_samples,
+        "duration_s": row.duration_s,
+        "method": method,
+        "hand": hand.name,
+        "isolator": None if iso is None else {k: iso[k] for k in ("name", "material_id", "mass_kg",
+                                                                   "stiffness_n_per_m", "damping_ns_per_m")},
+        "handle_rms_m_per_s2": _num(bare.handle_rms_m_per_s2),
+        "handle_weighted_rms_m_per_s2": _num(bare.handle_weighted_rms_m_per_s2),
+        "segments": segments,
+        "preview": preview,
+        "elapsed_s": elapsed,
+    }
+
+
+# ---------------------------------------------------------------------------------------------- fit
+
+
+def _fitted_note(bare_id: int, iso_id: int) -> str:
+    return f"fitted from recordings {bare_id} and {iso_id}"
+
+
+def _write_material(session: Session, m: Material, fit_out: dict[str, Any], source: str) -> None:
+    """Store k and c on the material, origin "fitted", and a provenance line in its notes (replacing an older one)."""
+    m.stiffness_n_per_m = fit_out["stiffness_n_per_m"]
+    m.damping_ns_per_m = fit_out["damping_ns_per_m"]
+    if m.mass_kg is None:
+        m.mass_kg = PAPER_ISOLATOR["mass_kg"]
+    m.properties_origin = "fitted"
+    line = (f"Dynamic properties {source}: k = {fit_out['stiffness_n_per_m']:.5g} ± "
+            f"{fit_out['stiffness_uncertainty_n_per_m']:.2g} N/m, c = {fit_out['damping_ns_per_m']:.5g} ± "
+            f"{fit_out['damping_uncertainty_ns_per_m']:.2g} N s/m (hand {fit_out['hand']}, "
+            f"{fit_out['band_range_hz'][0]:g}-{fit_out['band_range_hz'][1]:g} Hz, {fit_out['n_bands']} bands, "
+            f"R² {fit_out['r_squared']:.4f}).")  # fmt: skip
+    kept = [ln for ln in (m.notes or "").splitlines() if not ln.startswith("Dynamic properties fitted from")]
+    m.notes = "\n".join([*kept, line]).strip()
+
+
+def fit(
+    session: Session,
+    bare_recording_id: int,
+    isolator_recording_id: int,
+    *,
+    channel: str | None = None,
+    hand_parameter_set_id: int | None = None,
+    hand_preset: str | None = None,
+    band_min_hz: float = 6.3,
+    band_max_hz: float = 1250.0,
+    noise_floor_db: float = -50.0,
+    material_id: int | None = None,
+    store: bool = True,
+) -> dict[str, Any]:
+    """Fit k and c of the isolator from a bare-handle and an isolator recording; with `store`, write them to the
+    material (`material_id`, else the isolator recording's material) with origin "fitted" and a provenance note.
+    Commits when it stores."""
+    if bare_recording_id == isolator_recording_id:
+        raise InvalidInputError("the bare and the isolator recording must differ",
+                                loc=["body", "isolator_recording_id"])
+    bare_row = get_recording(session, bare_recording_id)
+    iso_row = get_recording(session, isolator_recording_id)
+    bare_ch = _accel_channel(bare_row, channel, ["body", "channel"])
+    iso_ch = _accel_channel(iso_row, channel, ["body", "channel"])
+    hand = resolve_hand(session, parameter_set_id=hand_parameter_set_id, preset=hand_preset)
+    material = None
+    if store:
+        if material_id is not None:
+            material = get_material(session, material_id)
+        elif iso_row.material_id is not None:
+            material = get_material(session, iso_row.material_id)
+    warnings = []
+    if bare_row.material_id is not None:
+        warnings.append(f"the bare recording {bare_row.id} lists a material on the handle "
+                        f"({bare_row.material.name if bare_row.material else bare_row.material_id})")  # fmt: skip
+    if store and material is None:
+        warnings.append("no material to store the fitted values on: give material_id or attach a material to the "
+                        "isolator recording")  # fmt: skip
+    t0 = time.perf_counter()
+    try:
+        bare_spec = ride_spectrum(_load(session, bare_row, bare_ch), fs=bare_row.sample_rate_hz)
+        iso_spec = ride_spectrum(_load(session, iso_row, iso_ch), fs=iso_row.sample_rate_hz)
+        res = fit_isolator_spectra(bare_spec, iso_spec, hand=hand, band_range_hz=(band_min_hz, band_max_hz),
+                                   noise_floor_db=noise_floor_db)  # fmt: skip
+    except (RideError, FitError) as e:
+        raise InvalidInputError(str(e), loc=["body"]) from None
+    f_curve = np.geomspace(max(1.0, band_min_hz / 2), min(2.0 * band_max_hz, bare_row.sample_rate_hz / 2), 200)
+    curve = isolated_transmissibility(hand, res.stiffness_n_per_m, res.damping_ns_per_m, f_curve)
+    source = _fitted_note(bare_row.id, iso_row.id)
+    out: dict[str, Any] = {
+        "bare_recording_id": bare_row.id,
+        "isolator_recording_id": iso_row.id,
+        "bare_channel": bare_ch.name,
+        "isolator_channel": iso_ch.name,
+        "hand": hand.name,
+        "stiffness_n_per_m": res.stiffness_n_per_m,
+        "damping_ns_per_m": res.damping_ns_per_m,
+        "stiffness_uncertainty_n_per_m": _num(res.stiffness_uncertainty_n_per_m),
+        "damping_uncertainty_ns_per_m": _num(res.damping_uncertainty_ns_per_m),
+        "correlation": _num(res.correlation),
+        "r_squared": _num(res.r_squared),
+        "rms_log_error_db": _num(res.rms_log_error_db),
+        "n_bands": res.n_bands,
+        "band_range_hz": list(res.band_range_hz),
+        "noise_floor_db": noise_floor_db,
+        "bands": [
+            {"nominal_hz": float(f), "measured": _num(float(m)), "model": _num(float(md)), "used": bool(u)}
+            for f, m, md, u in zip(res.band_nominal_hz, res.measured_transmissibility, res.model_transmissibility,
+                                   res.used, strict=True)
+        ],
+        "model_curve": {"frequencies_hz": _list(f_curve), "transmissibility": _list(curve)},
+        "measured_reduction_percent": _num(res.measured_reduction_percent),
+        "predicted_reduction_percent": _num(res.predicted_reduction_percent),
+        "measured_weighted_reduction_percent": _num(res.measured_weighted_reduction_percent),
+        "predicted_weighted_reduction_percent": _num(res.predicted_weighted_reduction_percent),
+        "properties_source": source,
+        "material": None,
+        "stored": False,
+        "warnings": warnings,
+        "elapsed_s": time.perf_counter() - t0,
+    }
+    if material is not None:
+        _write_material(session, material, out, source)
+        session.commit()
+        out["material"] = {"id": material.id, "name": material.name}
+        out["stored"] = True
+    return out
+
+
+# ---------------------------------------------------------------------------------------------- design
+
+
+def design(
+    session: Session,
+    recording_id: int,
+    *,
+    channel: str | None = None,
+    hand_parameter_set_id: int | None = None,
+    hand_preset: str | None = None,
+    stiffness_range_n_per_m: tuple[float, float] = (1e3, 1e6),
+    damping_range_ns_per_m: tuple[float, float] = (1.0, 1e3),
+    n_stiffness: int = 41,
+    n_damping: int = 41,
+    sensitivity_fraction: float = 0.2,
+    design_stiffness_n_per_m: float | None = None,
+    design_damping_ns_per_m: float | None = None,
+) -> dict[str, Any]:
+    """Predicted reduction [%] of the Wh-weighted finger acceleration over a stiffness x damping grid for this
+    ride's spectrum, the best design, every catalogue material with known k and c, and the tornado data of the
+    design (the optimum unless design_* are given)."""
+    row = get_recording(session, recording_id)
+    ch = _accel_channel(row, channel, ["body", "channel"])
+    hand = resolve_hand(session, parameter_set_id=hand_parameter_set_id, preset=hand_preset)
+    if (design_stiffness_n_per_m is None) != (design_damping_ns_per_m is None):
+        raise InvalidInputError("give both design_stiffness_n_per_m and design_damping_ns_per_m, or neither",
+                                loc=["body", "design_damping_ns_per_m"])  # fmt: skip
+    t0 = time.perf_counter()
+    try:
+        spec = design_spectrum(ride_spectrum(_load(session, row, ch), fs=row.sample_rate_hz))
+        grid = design_grid(spec, hand=hand, stiffness_range_n_per_m=stiffness_range_n_per_m,
+                           damping_range_ns_per_m=damping_range_ns_per_m, n_stiffness=n_stiffness,
+                           n_damping=n_damping)  # fmt: skip
+        k_d = design_stiffness_n_per_m if design_stiffness_n_per_m is not None else grid.optimum.stiffness_n_per_m
+        c_d = design_damping_ns_per_m if design_damping_ns_per_m is not None else grid.optimum.damping_ns_per_m
+        sens = sensitivity(spec, k_d, c_d, hand=hand, fraction=sensitivity_fraction)
+    except (RideError, DesignError) as e:
+        raise InvalidInputError(str(e), loc=["body"]) from None
+    materials = []
+    for m in session.scalars(select(Material).order_by(Material.name)):
+        if m.stiffness_n_per_m is None or m.damping_ns_per_m is None:
+            continue
+        red = float(weighted_reduction_percent(hand, m.stiffness_n_per_m, m.damping_ns_per_m, spec))
+        in_range = (stiffness_range_n_per_m[0] <= m.stiffness_n_per_m <= stiffness_range_n_per_m[1]
+                    and damping_range_ns_per_m[0] <= m.damping_ns_per_m <= damping_range_ns_per_m[1])  # fmt: skip
+        materials.append({"id": m.id, "name": m.name, "stiffness_n_per_m": m.stiffness_n_per_m,
+                          "damping_ns_per_m": m.damping_ns_per_m, "properties_origin": m.properties_origin,
+                          "reduction_percent": _num(red), "in_range": bool(in_range)})  # fmt: skip
+
+    def point(p: Any) -> dict[str, Any]:
+        return {"stiffness_n_per_m": p.stiffness_n_per_m, "damping_ns_per_m": p.damping_ns_per_m,
+                "reduction_percent": _num(p.reduction_percent), "weighted_rms_m_per_s2": _num(p.weighted_rms_m_per_s2),
+                "on_boundary": p.on_boundary}  # fmt: skip
+
+    return {
+        "recording_id": row.id,
+        "recording_name": row.name,
+        "channel": ch.name,
+        "hand": hand.name,
+        "bare_weighted_rms_m_per_s2": _num(grid.bare_weighted_rms_m_per_s2),
+        "stiffness_n_per_m": _list(grid.stiffness_n_per_m),
+        "damping_ns_per_m": _list(grid.damping_ns_per_m),
+        "reduction_percent": [_list(r) for r in grid.reduction_percent],
+        "best_on_grid": point(grid.best_on_grid),
+        "optimum": point(grid.optimum),
+        "materials": materials,
+        "sensitivity": {
+            "stiffness_n_per_m": sens.stiffness_n_per_m,
+            "damping_ns_per_m": sens.damping_ns_per_m,
+            "fraction": sens.fraction,
+            "baseline_reduction_percent": _num(sens.baseline_reduction_percent),
+            "bars": [{"parameter": b.parameter, "segment": b.segment, "field": b.field, "index": b.index,
+                      "low_reduction_percent": _num(b.low_reduction_percent),
+                      "high_reduction_percent": _num(b.high_reduction_percent),
+                      "swing_percent": _num(b.swing_percent)} for b in sens.bars],
+        },
+        "elapsed_s": time.perf_counter() - t0,
+    }
+

@@ -1,0 +1,152 @@
+"""Comparison reports (issue 6, item 4): one self-contained HTML file (tables and interactive Plotly figures,
+plotly.js inlined from the installed `plotly` package so the file opens offline) and the tables as CSV.
+
+The numbers are those of `havlab.services.compare.compare` (the /api/comparisons result). Every piece of user
+text (recording names, materials, channels) is HTML-escaped; figure JSON is embedded in `<script
+type="application/json">` blocks with `<`, `>` and `&` escaped, so no stored text can close a script element.
+"""
+
+from __future__ import annotations
+
+import csv
+import html
+import io
+import json
+import math
+from collections.abc import Sequence
+from datetime import UTC, datetime
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+from sqlalchemy.orm import Session
+
+from havlab import __version__
+from havlab.plots.reports import reduction_figure
+from havlab.plots.signals import comparison_figure
+from havlab.services.compare import compare
+
+CSV_COLUMNS = ("role", "recording_id", "label", "material", "channel", "baseline_channel", "rms_m_per_s2",
+               "reduction_percent", "weighted_rms_m_per_s2", "weighted_reduction_percent", "tr_m", "tr_h")
+
+
+@lru_cache(maxsize=1)
+def plotly_js() -> str:
+    """plotly.min.js of the installed plotly package (no CDN: the report opens offline)."""
+    import plotly
+
+    return (Path(plotly.__file__).resolve().parent / "package_data" / "plotly.min.js").read_text(encoding="utf-8")
+
+
+def _cell(v: Any, digits: int = 4) -> str:
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "–"
+    if isinstance(v, float):
+        return f"{v:.{digits}g}"
+    return html.escape(str(v))
+
+
+def _table(headers: Sequence[str], rows: Sequence[Sequence[Any]], caption: str) -> str:
+    head = "".join(f"<th scope='col'>{html.escape(h)}</th>" for h in headers)
+    body = "".join("<tr>" + "".join(f"<td>{_cell(v)}</td>" for v in r) + "</tr>" for r in rows)
+    return (f"<table><caption>{html.escape(caption)}</caption><thead><tr>{head}</tr></thead>"
+            f"<tbody>{body}</tbody></table>")  # fmt: skip
+
+
+def _json_script(obj: Any, element_id: str) -> str:
+    text = json.dumps(obj, allow_nan=False).replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+    return f'<script type="application/json" id="{element_id}">{text}</script>'
+
+
+def _clean(obj: Any) -> Any:
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_clean(v) for v in obj]
+    return obj
+
+
+def table_rows(result: dict[str, Any]) -> list[list[Any]]:
+    """The Table 3 rows (CSV_COLUMNS order): the baseline channels first, then every compared channel."""
+    b = result["baseline"]
+    out: list[list[Any]] = [["baseline", b["recording_id"], b["label"], b["material"], c["name"], c["name"],
+                             c["rms_m_per_s2"], None, c["weighted_rms_m_per_s2"], None, None, None]
+                            for c in b["channels"]]  # fmt: skip
+    for r in result["rows"]:
+        out.append(["compared", r["recording_id"], r["label"], r["material"], r["channel"], r["baseline_channel"],
+                    r["rms_m_per_s2"], r["reduction_percent"], r["weighted_rms_m_per_s2"],
+                    r["weighted_reduction_percent"], r["tr_m"], r["tr_h"]])  # fmt: skip
+    return out
+
+
+_STYLE = """
+body{font-family:system-ui,-apple-system,Segoe UI,Roboto,sans-serif;margin:2rem auto;max-width:75rem;color:#1b1f24;
+padding:0 1rem}h1{font-size:1.6rem}h2{font-size:1.2rem;margin-top:2rem}table{border-collapse:collapse;margin:1rem 0;
+font-size:.9rem}caption{text-align:left;font-weight:600;padding:.3rem 0}th,td{border:1px solid #c9ced6;
+padding:.3rem .6rem;text-align:right}th{background:#eef1f5}td:nth-child(-n+5){text-align:left}.meta{color:#555}
+.figure{width:100%;height:28rem}.scroll{overflow-x:auto}
+"""
+
+_RENDER = """
+document.querySelectorAll('script[type="application/json"][id^="fig-"]').forEach(function (s) {
+  var fig = JSON.parse(s.textContent);
+  var div = document.getElementById(s.id + "-div");
+  Plotly.newPlot(div, fig.data, fig.layout, {responsive: true, displaylogo: false});
+});
+"""
+
+
+def comparison_html(
+    session: Session, baseline_recording_id: int, recording_ids: Sequence[int], *, weighting: str = "none",
+    now: datetime | None = None,
+) -> str:
+    """The comparison as one self-contained HTML page (about 5 MB: plotly.js is inside)."""
+    result = compare(session, baseline_recording_id, recording_ids, weighting=weighting)
+    when = (now or datetime.now(UTC)).strftime("%Y-%m-%d %H:%M UTC")
+    b = result["baseline"]
+    headers = ["role", "recording", "label", "material", "channel", "baseline channel", "RMS [m/s²]",
+               "reduction [%]", "Wh-weighted RMS [m/s²]", "Wh reduction [%]", "TR_M [-]", "TR_H [-]"]
+    main = _table(headers, table_rows(result), "Table 3: RMS and reduction = (1 − RMS / RMS_baseline) × 100 %")
+    bands = result["band_nominal_hz"]
+    band_rows = [[r["label"], r["channel"], *r["band_transmissibility"]] for r in result["rows"]]
+    band_table = _table(["label", "channel", *[f"{f:g} Hz" for f in bands]], band_rows,
+                        "Third-octave band transmissibility (band RMS with isolator / baseline) [-]")
+    figures = [comparison_figure(result), reduction_figure(result)]
+    fig_html = "".join(f'<div class="figure" id="fig-{i}-div"></div>{_json_script(_clean(f), f"fig-{i}")}'
+                       for i, f in enumerate(figures))  # fmt: skip
+    weighting_text = "Wh-weighted (ISO 5349-1)" if weighting == "wh" else "unweighted (as in the paper)"
+    title = f"HAVlab comparison against {b['label']}"
+    return (
+        "<!doctype html><html lang='en'><head><meta charset='utf-8'>"
+        "<meta name='viewport' content='width=device-width, initial-scale=1'>"
+        f"<title>{html.escape(title)}</title><style>{_STYLE}</style>"
+        f"<script>{plotly_js()}</script></head><body>"
+        f"<h1>{html.escape(title)}</h1>"
+        f"<p class='meta'>Baseline: recording {b['recording_id']} “{html.escape(b['label'])}”"
+        f"{' (' + html.escape(b['material']) + ')' if b['material'] else ' (bare handle)'}; table weighting "
+        f"{weighting_text}; generated {when} by HAVlab {html.escape(__version__)}.</p>"
+        f"<h2>Reduction table</h2><div class='scroll'>{main}</div>"
+        f"<h2>Figures</h2>{fig_html}"
+        f"<h2>Band transmissibility</h2><div class='scroll'>{band_table}</div>"
+        f"<script>{_RENDER}</script></body></html>"
+    )
+
+
+def comparison_csv(
+    session: Session, baseline_recording_id: int, recording_ids: Sequence[int], *, weighting: str = "none"
+) -> str:
+    """The comparison tables as CSV: Table 3 columns (CSV_COLUMNS) then one column per third-octave band
+    (t_<f>_hz, band transmissibility); empty cells where a value does not exist."""
+    result = compare(session, baseline_recording_id, recording_ids, weighting=weighting)
+    bands = result["band_nominal_hz"]
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow([*CSV_COLUMNS, *[f"t_{f:g}_hz" for f in bands]])
+    n_b = len(bands)
+    by_key = {(r["recording_id"], r["channel"]): r["band_transmissibility"] for r in result["rows"]}
+    for row in table_rows(result):
+        tr = by_key.get((row[1], row[4]), [None] * n_b) if row[0] == "compared" else [None] * n_b
+        w.writerow(["" if v is None else (f"{v:.10g}" if isinstance(v, float) else v) for v in [*row, *tr]])
+    return buf.getvalue()

@@ -1,0 +1,171 @@
+"""/api/isolators (predict, fit, design) and /api/reports (comparison HTML and CSV): happy paths and errors."""
+
+from __future__ import annotations
+
+import csv
+import io
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import pytest
+from fastapi.testclient import TestClient
+from numpy.testing import assert_allclose
+
+from havlab.biodynamics import PAPER_4DOF, with_isolator
+from havlab.isolators import predict_ride
+from tests.isolators.conftest import broadband_ride
+
+FS = 5120.0
+K_TRUE, C_TRUE = 2.0e4, 60.0
+
+
+@pytest.fixture
+def rides(client: TestClient, upload_csv: Callable[..., Any]) -> dict[str, Any]:
+    """A bare ride and the same ride through a known isolator (material "Test gel 3 mm"), 8 s at 5120 Hz."""
+    bare = broadband_ride(8.0, FS, seed=21)
+    p = with_isolator(PAPER_4DOF, mass_kg=0.0149, stiffness_n_per_m=K_TRUE, damping_ns_per_m=C_TRUE)
+    iso = predict_ride(p, bare, fs=FS, keep_signals=True).acceleration_m_per_s2[3]
+    iso = iso + 0.005 * np.std(iso) * np.random.default_rng(5).standard_normal(iso.size)
+    mat = client.post("/api/materials", json={"name": "Test gel 3 mm", "thickness_mm": 3}).json()
+    b = upload_csv(name="bare ride", samples=bare[None, :], sample_rate_hz=FS)
+    i = upload_csv(name="gel ride", samples=iso[None, :], sample_rate_hz=FS, material_id=mat["id"])
+    return {"bare": b, "iso": i, "material": mat}
+
+
+def _materials(client: TestClient) -> dict[str, Any]:
+    return {m["name"]: m for m in client.get("/api/materials").json()["items"]}
+
+
+def test_predict_bare_and_with_material(client: TestClient, rides: dict[str, Any]) -> None:
+    paper = _materials(client)["Paper isolator (Table 1)"]
+    r = client.post("/api/isolators/predict", json={"recording_id": rides["bare"]["id"], "material_id": paper["id"]})
+    assert r.status_code == 200, r.text
+    out = r.json()
+    assert out["method"] == "frequency" and out["hand"] == "paper-4dof"
+    assert [s["name"] for s in out["segments"]] == ["upper arm", "wrist-forearm", "palm", "fingers"]
+    fingers = out["segments"][-1]
+    # bare hand: the fingers move with the handle
+    assert_allclose(fingers["bare_rms_m_per_s2"], out["handle_rms_m_per_s2"], rtol=1e-9)
+    assert_allclose(fingers["reduction_percent"],
+                    (1 - fingers["isolated_rms_m_per_s2"] / fingers["bare_rms_m_per_s2"]) * 100, rtol=1e-9)
+    assert out["isolator"]["stiffness_n_per_m"] == paper["stiffness_n_per_m"]
+    assert len(out["preview"]["time_s"]) == len(out["preview"]["isolated_m_per_s2"]["fingers"]) <= 2000
+    # the spectral path gives the same RMS figures
+    s = client.post("/api/isolators/predict", json={"recording_id": rides["bare"]["id"], "method": "spectral",
+                                                    "isolator": {"stiffness_n_per_m": 5269, "damping_ns_per_m": 280}})
+    assert s.status_code == 200, s.text
+    assert_allclose([x["isolated_rms_m_per_s2"] for x in s.json()["segments"]],
+                    [x["isolated_rms_m_per_s2"] for x in out["segments"]], rtol=5e-3)
+    fig = client.post("/api/isolators/predict?format=plotly", json={"recording_id": rides["bare"]["id"]}).json()
+    assert fig["data"][0]["type"] == "bar" and "m/s²" in fig["layout"]["yaxis"]["title"]["text"]
+
+
+def test_predict_errors(client: TestClient, rides: dict[str, Any]) -> None:
+    rid = rides["bare"]["id"]
+    r = client.post("/api/isolators/predict", json={"recording_id": 999_999})
+    assert r.status_code == 404 and "999999" in r.json()["detail"]
+    silicon = _materials(client)["Silicon rubber 2 mm"]
+    r = client.post("/api/isolators/predict", json={"recording_id": rid, "material_id": silicon["id"]})
+    assert r.status_code == 422 and "no known stiffness" in r.json()["detail"]
+    r = client.post("/api/isolators/predict", json={"recording_id": rid, "channel": "nope"})
+    assert r.status_code == 422 and r.json()["errors"][0]["loc"] == ["body", "channel"]
+    r = client.post("/api/isolators/predict", json={"recording_id": rid,
+                                                    "isolator": {"stiffness_n_per_m": -1, "damping_ns_per_m": 1}})
+    assert r.status_code == 422 and "stiffness_n_per_m" in r.json()["detail"]
+    r = client.post("/api/isolators/predict", json={"recording_id": rid, "hand_preset": "paper-9dof"})
+    assert r.status_code == 422
+
+
+def test_fit_recovers_the_isolator_and_stores_it(client: TestClient, rides: dict[str, Any]) -> None:
+    body = {"bare_recording_id": rides["bare"]["id"], "isolator_recording_id": rides["iso"]["id"]}
+    r = client.post("/api/isolators/fit", json=body)
+    assert r.status_code == 200, r.text
+    out = r.json()
+    assert_allclose([out["stiffness_n_per_m"], out["damping_ns_per_m"]], [K_TRUE, C_TRUE], rtol=0.03)
+    assert out["stiffness_uncertainty_n_per_m"] > 0 and out["r_squared"] > 0.99
+    assert out["band_range_hz"] == [6.3, 1250.0] and out["n_bands"] == 24
+    assert out["stored"] and out["material"]["name"] == "Test gel 3 mm"
+    source = f"fitted from recordings {rides['bare']['id']} and {rides['iso']['id']}"
+    assert out["properties_source"] == source
+    gel = client.get(f"/api/materials/{rides['material']['id']}").json()
+    assert gel["properties_origin"] == "fitted"
+    assert gel["stiffness_n_per_m"] == out["stiffness_n_per_m"] and gel["damping_ns_per_m"] == out["damping_ns_per_m"]
+    assert source in gel["notes"]
+    fig = client.post("/api/isolators/fit?format=plotly", json={**body, "store": False}).json()
+    assert fig["layout"]["xaxis"]["type"] == "log" and "N/m" in fig["layout"]["title"]["text"]
+
+
+def test_fit_errors(client: TestClient, rides: dict[str, Any]) -> None:
+    b, i = rides["bare"]["id"], rides["iso"]["id"]
+    r = client.post("/api/isolators/fit", json={"bare_recording_id": b, "isolator_recording_id": b})
+    assert r.status_code == 422 and "must differ" in r.json()["detail"]
+    r = client.post("/api/isolators/fit", json={"bare_recording_id": b, "isolator_recording_id": i,
+                                                "band_min_hz": 6.3, "band_max_hz": 8.0})
+    assert r.status_code == 422 and "at least 3" in r.json()["detail"]
+    r = client.post("/api/isolators/fit", json={"bare_recording_id": b, "isolator_recording_id": i,
+                                                "band_min_hz": 500, "band_max_hz": 100})
+    assert r.status_code == 422 and "band_max_hz" in r.json()["detail"]
+    r = client.post("/api/isolators/fit", json={"bare_recording_id": b, "isolator_recording_id": 999_999})
+    assert r.status_code == 404
+    # nothing was stored by the failed requests
+    assert client.get(f"/api/materials/{rides['material']['id']}").json()["stiffness_n_per_m"] is None
+
+
+def test_design_grid_materials_and_tornado(client: TestClient, rides: dict[str, Any]) -> None:
+    body = {"recording_id": rides["bare"]["id"], "n_stiffness": 12, "n_damping": 10}
+    r = client.post("/api/isolators/design", json=body)
+    assert r.status_code == 200, r.text
+    out = r.json()
+    grid = np.array(out["reduction_percent"], dtype=float)
+    assert grid.shape == (12, 10)
+    assert out["best_on_grid"]["reduction_percent"] == pytest.approx(np.nanmax(grid))
+    assert out["optimum"]["reduction_percent"] >= out["best_on_grid"]["reduction_percent"]
+    paper = next(m for m in out["materials"] if m["name"] == "Paper isolator (Table 1)")
+    assert paper["in_range"] and -100 < paper["reduction_percent"] < 100
+    assert len(out["sensitivity"]["bars"]) == 12
+    heat = client.post("/api/isolators/design?format=plotly", json=body).json()
+    assert heat["data"][0]["type"] == "heatmap" and len(heat["data"][0]["z"]) == 10
+    tornado = client.post("/api/isolators/design?format=plotly&figure=tornado", json=body).json()
+    assert tornado["data"][0]["orientation"] == "h" and len(tornado["data"][0]["y"]) == 12
+
+
+def test_design_errors(client: TestClient, rides: dict[str, Any]) -> None:
+    rid = rides["bare"]["id"]
+    r = client.post("/api/isolators/design", json={"recording_id": rid, "stiffness_min_n_per_m": 1e5,
+                                                   "stiffness_max_n_per_m": 1e4})
+    assert r.status_code == 422 and "stiffness_max_n_per_m" in r.json()["detail"]
+    r = client.post("/api/isolators/design", json={"recording_id": rid, "design_stiffness_n_per_m": 1e4})
+    assert r.status_code == 422 and "design_damping_ns_per_m" in r.json()["detail"]
+    r = client.post("/api/isolators/design", json={"recording_id": rid, "n_stiffness": 1000})
+    assert r.status_code == 422
+
+
+def test_comparison_report_html_and_csv(client: TestClient, upload_csv: Callable[..., Any]) -> None:
+    evil = "<script>alert(1)</script> & co"
+    mat = client.post("/api/materials", json={"name": f"Foam {evil}"}).json()
+    t = np.arange(4096) / 1024.0
+    base = upload_csv(name="bare <b>ride</b>", samples=np.sin(2 * np.pi * 40 * t)[None, :])
+    other = upload_csv(name=evil, samples=0.5 * np.sin(2 * np.pi * 40 * t)[None, :], material_id=mat["id"])
+    body = {"baseline_recording_id": base["id"], "recording_ids": [other["id"]]}
+    r = client.post("/api/reports/comparison.html", json=body)
+    assert r.status_code == 200, r.text
+    assert r.headers["content-type"].startswith("text/html")
+    assert "attachment" in r.headers["content-disposition"]
+    page = r.text
+    assert evil not in page and "&lt;script&gt;alert(1)&lt;/script&gt; &amp; co" in page
+    assert "<b>ride</b>" not in page
+    assert "https://" not in page.split("<script>", 1)[0]  # no CDN, no external stylesheet
+    assert page.count('<script type="application/json"') == 2 and "Plotly.newPlot" in page
+    assert "<link" not in page and "src=" not in page.split("<script>", 1)[0]
+    assert len(page) > 3_000_000  # plotly.js is inside: the file opens offline
+    c = client.post("/api/reports/comparison.csv", json=body)
+    assert c.status_code == 200 and c.headers["content-type"].startswith("text/csv")
+    rows = list(csv.DictReader(io.StringIO(c.text)))
+    assert [row["role"] for row in rows] == ["baseline", "compared"]
+    assert_allclose(float(rows[1]["reduction_percent"]), 50.0, atol=0.01)  # half the amplitude: 50 % reduction
+    assert rows[1]["label"] == evil  # CSV keeps the text as it is (csv quoting), no HTML there
+    assert "t_40_hz" in rows[0]
+    bad = client.post("/api/reports/comparison.csv", json={"baseline_recording_id": base["id"],
+                                                           "recording_ids": [999_999]})
+    assert bad.status_code == 404
