@@ -241,7 +241,7 @@ def test_failure_while_storing_rolls_back(app: FastAPI, monkeypatch: pytest.Monk
     def boom(*_a: Any, **_k: Any) -> int:
         raise RuntimeError("disk on fire")
 
-    monkeypatch.setattr(files, "write_file", boom)
+    monkeypatch.setattr(files, "write_packed", boom)
     with TestClient(app, raise_server_exceptions=False) as c:
         r = post_file(c, "ok.csv", csv_text(sine_samples(), 1024.0).encode())
         assert r.status_code == 500 and r.json()["detail"] == "internal server error"

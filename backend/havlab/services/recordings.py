@@ -10,6 +10,7 @@ from __future__ import annotations
 import hashlib
 import math
 from collections.abc import Iterator
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath, PureWindowsPath
 from typing import Any
@@ -78,19 +79,25 @@ def create_recording(
     filename = safe_filename(original_filename)
     sens_g = meta.get("sensitivity_mv_per_g")
     sens_ms2 = meta.get("sensitivity_mv_per_m_per_s2")
-    rec = read_recording(
-        path,
-        sample_rate_hz=meta.get("sample_rate_hz"),
-        sensitivity_mv_per_g=sens_g,
-        sensitivity_mv_per_m_per_s2=sens_ms2,
-        resample=bool(meta.get("resample")),
-        name=filename,
-    )
+    # Compress the original file in a thread while the reader parses it (both release the GIL): the copy of
+    # the upload costs almost no wall time on two cores.
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        packed_future = pool.submit(files.compress_file, path)
+        digest_future = pool.submit(sha256_file, path) if sha256 is None else None
+        rec = read_recording(
+            path,
+            sample_rate_hz=meta.get("sample_rate_hz"),
+            sensitivity_mv_per_g=sens_g,
+            sensitivity_mv_per_m_per_s2=sens_ms2,
+            resample=bool(meta.get("resample")),
+            name=filename,
+        )
+        packed = packed_future.result()
+        digest = sha256 if digest_future is None else digest_future.result()
     if not rec.channels or rec.n_samples < 1:
         raise RecordingError("the file holds no samples", file=filename)
     if not (math.isfinite(rec.sample_rate_hz) and rec.sample_rate_hz > 0):
         raise RecordingError(f"the sample rate {rec.sample_rate_hz} Hz is not a positive number", file=filename)
-    digest = sha256 or sha256_file(path)
     sensitivity = sens_ms2 if sens_ms2 is not None else (
         sens_g / STANDARD_GRAVITY_M_PER_S2 if sens_g is not None else None
     )
@@ -131,7 +138,7 @@ def create_recording(
         session.flush()
         for i, ch in enumerate(rec.channels):
             samples.write_channel(session, row.id, i, ch.samples)
-        files.write_file(session, row.id, path)
+        files.write_packed(session, row.id, packed)
         session.commit()
     except BaseException:
         session.rollback()

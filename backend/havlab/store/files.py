@@ -1,36 +1,63 @@
-"""The original upload of a recording, kept byte for byte: zlib-compressed chunks in `recording_files`.
+"""The original upload of a recording, kept byte for byte: compressed chunks in `recording_files`.
 
-Chunks of FILE_CHUNK_BYTES raw bytes, each compressed on its own (level 1: cheap; CSV/LVM text shrinks 3-5x,
-TDMS float data stays about the same), so a download streams chunk by chunk with bounded memory.
+Chunks of FILE_CHUNK_BYTES raw bytes, each compressed on its own with zstd level 1 (through pyarrow's codec,
+already a dependency): ~100 MB/s and 2-4x smaller for CSV/LVM text on this machine, where zlib level 1 managed
+~27 MB/s; TDMS float data stays about the same size. A download streams chunk by chunk with bounded memory.
+Chunks are recognised by their magic bytes on reading, so zlib chunks (the first format) still decompress.
 """
 
 from __future__ import annotations
 
 import zlib
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
+import pyarrow as pa
 from sqlalchemy import func, insert, select
 from sqlalchemy.orm import Session
 
 from havlab.store.tables import RecordingFile
 
 FILE_CHUNK_BYTES = 4 << 20  # 4 MiB of the original file per row
-ZLIB_LEVEL = 1
+ZSTD_LEVEL = 1
+ZSTD_MAGIC = b"\x28\xb5\x2f\xfd"
+
+#: (raw size [bytes], compressed bytes) of each chunk of a file
+Packed = list[tuple[int, bytes]]
+
+
+def _codec() -> pa.Codec:
+    return pa.Codec("zstd", compression_level=ZSTD_LEVEL)
+
+
+def compress_file(path: Path) -> Packed:
+    """The file at `path` as compressed chunks (runs without the GIL: use it in a thread while parsing)."""
+    codec = _codec()
+    out: Packed = []
+    with open(path, "rb") as fh:
+        for raw in iter(lambda: fh.read(FILE_CHUNK_BYTES), b""):
+            out.append((len(raw), codec.compress(raw, asbytes=True)))
+    return out
+
+
+def write_packed(session: Session, recording_id: int, packed: Sequence[tuple[int, bytes]]) -> int:
+    """Insert the chunks of compress_file for `recording_id`; returns the file size [bytes]. No commit."""
+    for i, (raw_size, data) in enumerate(packed):
+        session.execute(insert(RecordingFile),
+                        [{"recording_id": recording_id, "chunk_index": i, "raw_size": raw_size, "data": data}])
+    return sum(r for r, _ in packed)
 
 
 def write_file(session: Session, recording_id: int, path: Path) -> int:
-    """Store the file at `path` for `recording_id`; returns its size [bytes]. No commit."""
-    size = 0
-    with open(path, "rb") as fh:
-        for i, raw in enumerate(iter(lambda: fh.read(FILE_CHUNK_BYTES), b"")):
-            session.execute(
-                insert(RecordingFile),
-                [{"recording_id": recording_id, "chunk_index": i, "raw_size": len(raw),
-                  "data": zlib.compress(raw, ZLIB_LEVEL)}],
-            )
-            size += len(raw)
-    return size
+    """Compress and store the file at `path` for `recording_id`; returns its size [bytes]. No commit."""
+    return write_packed(session, recording_id, compress_file(path))
+
+
+def decompress(data: bytes, raw_size: int) -> bytes:
+    """One stored chunk back to its raw bytes (zstd, or zlib for chunks of the first format)."""
+    if data[:4] == ZSTD_MAGIC:
+        return _codec().decompress(data, decompressed_size=raw_size, asbytes=True)
+    return zlib.decompress(data)
 
 
 def chunk_indexes(session: Session, recording_id: int) -> list[int]:
@@ -41,18 +68,18 @@ def chunk_indexes(session: Session, recording_id: int) -> list[int]:
 
 def read_chunk(session: Session, recording_id: int, chunk_index: int) -> bytes:
     """The decompressed bytes of one chunk."""
-    data = session.scalar(
-        select(RecordingFile.data).where(
+    row = session.execute(
+        select(RecordingFile.data, RecordingFile.raw_size).where(
             RecordingFile.recording_id == recording_id, RecordingFile.chunk_index == chunk_index
         )
-    )
-    if data is None:
+    ).first()
+    if row is None:
         raise LookupError(f"recording {recording_id}: file chunk {chunk_index} is missing")
-    return zlib.decompress(data)
+    return decompress(bytes(row.data), row.raw_size)
 
 
 def iter_file(session: Session, recording_id: int) -> Iterator[bytes]:
-    """The original file as a stream of byte chunks."""
+    """The original file as a stream of byte chunks (one query per chunk: bounded memory)."""
     for i in chunk_indexes(session, recording_id):
         yield read_chunk(session, recording_id, i)
 

@@ -2,7 +2,7 @@
 
 Units are in the column names. Timestamps are stored as UTC and read back as timezone-aware UTC datetimes.
 A recording's samples live in `sample_chunks` (float32 chunks and their min/max pyramid, see store/samples.py)
-and its original upload in `recording_files` (zlib-compressed chunks); both cascade with the recording row,
+and its original upload in `recording_files` (zstd-compressed chunks); both cascade with the recording row,
 so a recording, its samples and its file are written and deleted in one transaction.
 """
 
@@ -177,7 +177,7 @@ class SampleChunk(Base):
 
 
 class RecordingFile(Base):
-    """The original upload, zlib-compressed in chunks (`raw_size` = uncompressed bytes of the chunk)."""
+    """The original upload, compressed in chunks (store/files.py; `raw_size` = uncompressed bytes of the chunk)."""
 
     __tablename__ = "recording_files"
 
