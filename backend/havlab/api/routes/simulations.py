@@ -1,12 +1,68 @@
-"""Routes filled by helper bio (issue 2): /simulations/time-response, /simulations/frequency-response and
-/simulations/modes.
+"""/api/simulations/time-response, /frequency-response and /modes: the biodynamic models (issues 2 and 4).
 
-Paths are relative to /api (see routes/__init__.py and docs/api-conventions.md); use the dependencies in
-havlab.api.deps (SessionDep, RecordingDep, ...) and raise havlab.services.errors types for 4xx answers.
+Thin routes: the body is validated by the schema, one service call (havlab.services.simulate) does the work,
+`?format=plotly` returns the figure built by havlab.plots.models instead of the JSON result.
 """
 
 from __future__ import annotations
 
-from fastapi import APIRouter
+from typing import Annotated, Literal
 
-router = APIRouter(tags=["simulations"])
+from fastapi import APIRouter, Query
+from fastapi.responses import JSONResponse
+
+from havlab.api.deps import SessionDep
+from havlab.api.schemas.common import error_responses
+from havlab.api.schemas.simulations import (
+    FrequencyResponsePublic,
+    FrequencyResponseRequest,
+    ModesPublic,
+    ModesRequest,
+    TimeResponsePublic,
+    TimeResponseRequest,
+)
+from havlab.plots import models as plots
+from havlab.services import simulate as svc
+
+router = APIRouter(prefix="/simulations", tags=["simulations"], responses=error_responses(401, 404, 422))
+
+FormatQuery = Annotated[Literal["json", "plotly"], Query(description='"plotly": a Plotly figure {data, layout}')]
+
+
+@router.post("/time-response", response_model=TimeResponsePublic)
+def post_time_response(
+    session: SessionDep,
+    body: TimeResponseRequest,
+    format: FormatQuery = "json",
+    segment: Annotated[int | None, Query(ge=1, le=10, description="plotly: only this segment (1 = upper arm)")]
+    = None,
+) -> TimeResponsePublic | JSONResponse:
+    """Time response of a model (and up to 3 more, `compare_with`) to a step, impulse, sine, sweep or a stored
+    recording's channel, under a handle force or a handle motion; per-segment series and metrics (peak, time of
+    peak, 2 % settling time, RMS, final value) and the difference between the two solvers."""
+    result = svc.simulate_time_response(session, body.model_dump())
+    if format == "plotly":
+        return JSONResponse(plots.time_response_figure(result, segment))
+    return TimeResponsePublic.model_validate(result)
+
+
+@router.post("/frequency-response", response_model=FrequencyResponsePublic)
+def post_frequency_response(
+    session: SessionDep, body: FrequencyResponseRequest, format: FormatQuery = "json"
+) -> FrequencyResponsePublic | JSONResponse:
+    """Transmissibility and accelerance per segment, driving-point impedance and apparent mass of one or more
+    models; insertion ratios for hand / hand + isolator pairs (or every set plus `isolator`)."""
+    result = svc.simulate_frequency_response(session, body.model_dump())
+    if format == "plotly":
+        return JSONResponse(plots.frequency_response_figure(result))
+    return FrequencyResponsePublic.model_validate(result)
+
+
+@router.post("/modes", response_model=ModesPublic)
+def post_modes(session: SessionDep, body: ModesRequest, format: FormatQuery = "json") -> ModesPublic | JSONResponse:
+    """Undamped natural frequencies and mode shapes, damped modes (frequency, damping ratio) and over-damped
+    roots of a model, with the handle free (force) or held (motion)."""
+    result = svc.simulate_modes(session, body.model_dump())
+    if format == "plotly":
+        return JSONResponse(plots.modes_figure(result))
+    return ModesPublic.model_validate(result)

@@ -1,0 +1,320 @@
+"""Simulation use cases: time response, frequency response and modes of hand-arm models (issue 2 core).
+
+Requests arrive as plain dicts (the API's `model_dump()`); parameter sets are referenced by stored id, preset
+name or inline values; a time-response input can be a stored recording's channel. Results are JSON-ready dicts
+(the shapes of `havlab.api.schemas.simulations`). Sizes are capped (module constants) so that no request can
+exhaust memory or CPU; beyond a cap the answer is a 422 naming the field.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from sqlalchemy.orm import Session
+
+from havlab.biodynamics import (
+    PRESETS,
+    ParameterError,
+    ParameterSet,
+    TimeResponse,
+    frequency_grid,
+    frequency_response,
+    insertion_ratio,
+    modes,
+    static_deflection,
+    time_response,
+    with_isolator,
+)
+from havlab.services.errors import InvalidInputError, NotFoundError
+from havlab.services.recordings import find_channel
+from havlab.store import samples
+from havlab.store.tables import Material, ParameterSetRow, RecordingRow
+
+#: Largest number of simulated samples per model (duration_s x sample_rate_hz + 1).
+MAX_TIME_SAMPLES = 100_000
+#: Largest (number of models) x (number of frequencies) of one frequency-response request.
+MAX_FREQUENCY_POINTS = 20_000
+DEFAULT_DURATION_S = 0.5
+DEFAULT_SAMPLE_RATE_HZ = 20_000.0
+#: Leading samples the solve_ivp cross-check runs over, per input kind (None: all). Steps and impulses are
+#: cheap for the integrator; a broadband recording costs it ~20-60 evaluations per sample.
+IVP_CHECK_SAMPLES: dict[str, int | None] = {"step": None, "impulse": None, "sine": 20_000, "sweep": 20_000,
+                                            "recording": 2_000}  # fmt: skip
+CHANNEL_UNITS = {"force": "N", "motion": "m/s^2"}
+
+
+# ---------------------------------------------------------------- parameter sets
+def resolve_parameter_set(session: Session, ref: dict[str, Any], loc: list[str | int]) -> tuple[ParameterSet, dict]:
+    """The ParameterSet a reference names ({"id"}, {"preset"} or {"values"}) and its info dict."""
+    if ref.get("id") is not None:
+        row = session.get(ParameterSetRow, ref["id"])
+        if row is None:
+            raise NotFoundError(f"parameter set {ref['id']} does not exist", loc=[*loc, "id"])
+        from havlab.services.parameter_sets import to_parameter_set
+
+        ps = to_parameter_set(row)
+        return ps, _info(ps, row.id, "stored")
+    if ref.get("preset") is not None:
+        name = ref["preset"]
+        if name not in PRESETS:
+            raise InvalidInputError(f"no preset {name!r}; presets are {sorted(PRESETS)}", loc=[*loc, "preset"])
+        return PRESETS[name], _info(PRESETS[name], None, "preset")
+    values = ref.get("values") or {}
+    try:
+        ps = ParameterSet(
+            name=values.get("name") or "inline",
+            segment_names=tuple(values.get("segment_names") or ()),
+            masses_kg=tuple(values.get("masses_kg") or ()),
+            damping_ns_per_m=tuple(values.get("damping_ns_per_m") or ()),
+            stiffness_n_per_m=tuple(values.get("stiffness_n_per_m") or ()),
+        )
+    except ParameterError as e:
+        where = [*loc, "values", e.field] + ([] if e.index is None else [e.index])
+        raise InvalidInputError(str(e), loc=where) from None
+    return ps, _info(ps, None, "inline")
+
+
+def _info(ps: ParameterSet, id_: int | None, origin: str) -> dict[str, Any]:
+    return {"id": id_, "name": ps.name, "segment_names": list(ps.segment_names), "origin": origin}
+
+
+def resolve_isolator(session: Session, spec: dict[str, Any], loc: list[str | int]) -> tuple[dict[str, float], str]:
+    """Isolator mass/stiffness/damping from a stored material or inline values, and a display name."""
+    if spec.get("material_id") is not None:
+        mat = session.get(Material, spec["material_id"])
+        if mat is None:
+            raise NotFoundError(f"material {spec['material_id']} does not exist", loc=[*loc, "material_id"])
+        missing = [f for f in ("mass_kg", "stiffness_n_per_m", "damping_ns_per_m") if getattr(mat, f) is None]
+        if missing:
+            raise InvalidInputError(f"material {mat.id} ({mat.name!r}) has no {', '.join(missing)} yet; enter or "
+                                    "fit its dynamic properties first", loc=[*loc, "material_id"])  # fmt: skip
+        return ({"mass_kg": mat.mass_kg, "stiffness_n_per_m": mat.stiffness_n_per_m,
+                 "damping_ns_per_m": mat.damping_ns_per_m}, mat.name)  # fmt: skip
+    return ({k: float(spec[k]) for k in ("mass_kg", "stiffness_n_per_m", "damping_ns_per_m")}, "isolator")
+
+
+# ---------------------------------------------------------------- time response
+def _recording_input(
+    session: Session, spec: dict[str, Any], excitation: str, duration_s: float | None, sample_rate_hz: float | None
+) -> tuple[np.ndarray, float, dict[str, Any]]:
+    loc = ["body", "input"]
+    row = session.get(RecordingRow, spec["recording_id"])
+    if row is None:
+        raise NotFoundError(f"recording {spec['recording_id']} does not exist", loc=[*loc, "recording_id"])
+    try:
+        ch = find_channel(row, spec.get("channel"))
+    except InvalidInputError as e:
+        raise InvalidInputError(e.message, loc=[*loc, "channel"]) from None
+    need = CHANNEL_UNITS[excitation]
+    if ch.unit != need:
+        raise InvalidInputError(f"channel {ch.name!r} is in {ch.unit!r}; {excitation} excitation needs a channel in "
+                                f"{need!r}", loc=[*loc, "channel"])  # fmt: skip
+    fs = float(row.sample_rate_hz)
+    if sample_rate_hz is not None and not math.isclose(sample_rate_hz, fs, rel_tol=1e-9):
+        raise InvalidInputError(f"a recording input runs at the recording's sample rate {fs:g} Hz; omit "
+                                "sample_rate_hz or give that value", loc=["body", "sample_rate_hz"])  # fmt: skip
+    start = round(float(spec.get("start_s") or 0.0) * fs)
+    if start >= row.n_samples - 1:
+        raise InvalidInputError(f"start_s is beyond the recording ({row.n_samples / fs:g} s)", loc=[*loc, "start_s"])
+    n = row.n_samples - start if duration_s is None else round(duration_s * fs) + 1
+    _check_samples(n, fs)
+    u = samples.load_channel(session, row.id, ch.index, start, start + n)
+    if spec.get("remove_mean", True):
+        u = u - np.mean(u)
+    info = {"recording_id": row.id, "channel_index": ch.index, "channel_name": ch.name, "start_s": start / fs}
+    return u, fs, info
+
+
+def _check_samples(n: int, fs: float) -> None:
+    if n > MAX_TIME_SAMPLES:
+        raise InvalidInputError(
+            f"{n} samples requested; at most {MAX_TIME_SAMPLES} per simulation (at {fs:g} Hz: "
+            f"duration_s <= {(MAX_TIME_SAMPLES - 1) / fs:g} s)", loc=["body", "duration_s"])  # fmt: skip
+
+
+def _model_result(ps: ParameterSet, info: dict[str, Any], r: TimeResponse, stride: int, amplitude: float,
+                  force_step: bool) -> dict[str, Any]:  # fmt: skip
+    return {
+        "parameter_set": info,
+        "segments": [
+            {
+                "index": m.index,
+                "name": m.name,
+                "peak_acceleration_m_per_s2": m.peak_acceleration_m_per_s2,
+                "time_of_peak_s": m.time_of_peak_s,
+                "settling_time_s": m.settling_time_s,
+                "rms_acceleration_m_per_s2": m.rms_acceleration_m_per_s2,
+                "final_acceleration_m_per_s2": m.final_acceleration_m_per_s2,
+                "final_displacement_m": m.final_displacement_m,
+                "solver_max_difference_m_per_s2": m.solver_max_difference_m_per_s2,
+                "acceleration_m_per_s2": r.acceleration_m_per_s2[i, ::stride].tolist(),
+                "displacement_m": r.displacement_m[i, ::stride].tolist(),
+            }
+            for i, m in enumerate(r.metrics)
+        ],
+        "solver_max_difference": r.solver_max_difference,
+        "solver_max_difference_m_per_s2": r.solver_max_difference_m_per_s2,
+        "solver": {
+            "ivp_method": r.solver.ivp_method,
+            "ivp_rtol": r.solver.ivp_rtol,
+            "ivp_atol": list(r.solver.ivp_atol),
+            "ivp_function_evaluations": r.solver.ivp_nfev,
+            "ivp_samples": r.solver.ivp_samples,
+            "discretisation": r.solver.discretisation,
+        },
+        "static_deflection_m": static_deflection(ps, amplitude).tolist() if force_step else None,
+    }
+
+
+def simulate_time_response(session: Session, request: dict[str, Any]) -> dict[str, Any]:
+    """Time response of one model (and up to 3 more under the same input) to a standard input or a recording."""
+    excitation = request.get("excitation", "force")
+    spec = dict(request.get("input") or {"kind": "step"})
+    kind = spec.get("kind", "step")
+    amplitude = float(spec.get("amplitude", 1.0))
+    refs = [request["parameter_set"], *request.get("compare_with", [])]
+    models = [resolve_parameter_set(session, ref, ["body", "parameter_set"] if j == 0 else ["body", "compare_with",
+                                                                                         j - 1])
+              for j, ref in enumerate(refs)]  # fmt: skip
+    duration_s, fs_req = request.get("duration_s"), request.get("sample_rate_hz")
+    rec_info: dict[str, Any] = {"recording_id": None, "channel_index": None, "channel_name": None, "start_s": None}
+    if kind == "recording":
+        signal, fs, rec_info = _recording_input(session, spec, excitation, duration_s, fs_req)
+        signal = signal * amplitude
+        core_kwargs: dict[str, Any] = {"signal": signal}
+        core_kind = "signal"
+    else:
+        fs = float(fs_req or DEFAULT_SAMPLE_RATE_HZ)
+        duration_s = float(duration_s or DEFAULT_DURATION_S)
+        _check_samples(round(duration_s * fs) + 1, fs)
+        core_kwargs = {"amplitude": amplitude, "duration_s": duration_s, "frequency_hz": spec.get("frequency_hz"),
+                       "start_hz": spec.get("start_hz"), "end_hz": spec.get("end_hz")}  # fmt: skip
+        core_kind = kind
+    results = []
+    for ps, _ in models:
+        try:
+            r = time_response(ps, core_kind, sample_rate_hz=fs, excitation=excitation,
+                              ivp_max_samples=IVP_CHECK_SAMPLES[kind], **core_kwargs)  # fmt: skip
+        except ValueError as e:
+            raise InvalidInputError(str(e), loc=["body", "input"]) from None
+        results.append(r)
+    first = results[0]
+    n = first.time_s.size
+    stride = max(1, math.ceil(n / int(request.get("max_points", 4000))))
+    force_step = kind == "step" and excitation == "force"
+    out = _model_result(models[0][0], models[0][1], first, stride, amplitude, force_step)
+    out.update(
+        excitation=excitation,
+        input={"kind": kind, "amplitude": amplitude, "unit": first.input_unit, "frequency_hz": spec.get("frequency_hz"),
+               "start_hz": spec.get("start_hz"), "end_hz": spec.get("end_hz"), **rec_info},
+        duration_s=float(first.time_s[-1]),
+        sample_rate_hz=fs,
+        n_samples=n,
+        stride=stride,
+        time_s=first.time_s[::stride].tolist(),
+        input_values=first.input[::stride].tolist(),
+        comparisons=[_model_result(ps, info, r, stride, amplitude, force_step)
+                     for (ps, info), r in zip(models[1:], results[1:], strict=True)],
+    )
+    return out
+
+
+# ---------------------------------------------------------------- frequency response
+def _deg(z: np.ndarray) -> list[float]:
+    return np.degrees(np.angle(z)).tolist()
+
+
+def _frequencies(request: dict[str, Any]) -> np.ndarray:
+    if request.get("frequencies_hz") is not None:
+        f = np.asarray(request["frequencies_hz"], dtype=float)
+        bad = np.flatnonzero(~np.isfinite(f) | (f <= 0))
+        if bad.size:
+            raise InvalidInputError(f"frequencies_hz[{int(bad[0])}] = {f[bad[0]]} must be > 0",
+                                    loc=["body", "frequencies_hz", int(bad[0])])  # fmt: skip
+        return f
+    g = request.get("frequencies") or {}
+    start, stop, n = float(g.get("start_hz", 1.0)), float(g.get("stop_hz", 2000.0)), int(g.get("n", 400))
+    if stop < start:
+        raise InvalidInputError(f"stop_hz {stop:g} is below start_hz {start:g}", loc=["body", "frequencies", "stop_hz"])
+    return frequency_grid(start, stop, n)
+
+
+def _is_hand_of(hand: ParameterSet, isolated: ParameterSet) -> bool:
+    if isolated.n_dof != hand.n_dof + 1:
+        return False
+    return all(getattr(isolated, f)[: hand.n_dof] == getattr(hand, f)
+               for f in ("masses_kg", "damping_ns_per_m", "stiffness_n_per_m"))  # fmt: skip
+
+
+def simulate_frequency_response(session: Session, request: dict[str, Any]) -> dict[str, Any]:
+    """FRFs of every referenced model on one grid; insertion ratios for every (hand, hand + isolator) pair.
+
+    Pairs are the requested sets where one equals another plus one outer segment (e.g. paper-4dof and
+    paper-5dof-isolator), and, with `isolator`, every set against itself plus that isolator.
+    """
+    f = _frequencies(request)
+    models = [resolve_parameter_set(session, ref, ["body", "parameter_sets", j])
+              for j, ref in enumerate(request["parameter_sets"])]  # fmt: skip
+    pairs: list[tuple[int, int]] = [(i, j) for i, (a, _) in enumerate(models) for j, (b, _) in enumerate(models)
+                                    if _is_hand_of(a, b)]  # fmt: skip
+    if request.get("isolator") is not None:
+        iso, iso_name = resolve_isolator(session, request["isolator"], ["body", "isolator"])
+        for i, (hand, _) in enumerate(list(models)):
+            if hand.n_dof >= 10:
+                raise InvalidInputError(f"parameter set {hand.name!r} has 10 segments; an isolator would make 11",
+                                        loc=["body", "parameter_sets", i])  # fmt: skip
+            comp = with_isolator(hand, name=f"{hand.name} + {iso_name}", **iso)
+            models.append((comp, _info(comp, None, "composed")))
+            pairs.append((i, len(models) - 1))
+    if len(models) * f.size > MAX_FREQUENCY_POINTS:
+        raise InvalidInputError(f"{len(models)} models x {f.size} frequencies exceeds {MAX_FREQUENCY_POINTS}; "
+                                "ask for fewer frequencies", loc=["body", "frequencies", "n"])  # fmt: skip
+    results = []
+    for ps, info in models:
+        r = frequency_response(ps, f)
+        results.append({
+            "parameter_set": info,
+            "segments": [
+                {"index": i + 1, "name": name,
+                 "transmissibility_magnitude": np.abs(r.transmissibility[i]).tolist(),
+                 "transmissibility_phase_deg": _deg(r.transmissibility[i]),
+                 "accelerance_magnitude_m_per_s2_per_n": np.abs(r.accelerance_m_per_s2_per_n[i]).tolist(),
+                 "accelerance_phase_deg": _deg(r.accelerance_m_per_s2_per_n[i])}
+                for i, name in enumerate(ps.segment_names)
+            ],
+            "impedance_magnitude_ns_per_m": np.abs(r.impedance_ns_per_m).tolist(),
+            "impedance_phase_deg": _deg(r.impedance_ns_per_m),
+            "impedance_real_ns_per_m": r.impedance_ns_per_m.real.tolist(),
+            "apparent_mass_magnitude_kg": np.abs(r.apparent_mass_kg).tolist(),
+            "apparent_mass_phase_deg": _deg(r.apparent_mass_kg),
+        })  # fmt: skip
+    ratios = []
+    for i, j in pairs:
+        ir = insertion_ratio(models[i][0], models[j][0], f)
+        ratios.append({"hand": i, "isolated": j,
+                       "same_force_magnitude": np.abs(ir.same_force[0]).tolist(),
+                       "same_force_phase_deg": _deg(ir.same_force[0]),
+                       "same_motion_magnitude": np.abs(ir.same_motion[0]).tolist(),
+                       "same_motion_phase_deg": _deg(ir.same_motion[0])})  # fmt: skip
+    return {"frequencies_hz": f.tolist(), "results": results, "insertion_ratios": ratios}
+
+
+# ---------------------------------------------------------------- modes
+def simulate_modes(session: Session, request: dict[str, Any]) -> dict[str, Any]:
+    """Undamped natural frequencies and shapes, damped modes and over-damped roots of one model."""
+    ps, info = resolve_parameter_set(session, request["parameter_set"], ["body", "parameter_set"])
+    r = modes(ps, excitation=request.get("excitation", "force"))
+    return {
+        "parameter_set": info,
+        "excitation": r.excitation,
+        "segment_names": list(r.segment_names),
+        "undamped": [{"mode": j + 1, "natural_frequency_hz": float(fr), "shape": r.mode_shapes[:, j].tolist()}
+                     for j, fr in enumerate(r.undamped_frequencies_hz)],
+        "damped": [{"natural_frequency_hz": d.natural_frequency_hz, "damped_frequency_hz": d.damped_frequency_hz,
+                    "damping_ratio": d.damping_ratio, "eigenvalue_real_per_s": d.eigenvalue_real,
+                    "eigenvalue_imag_per_s": d.eigenvalue_imag} for d in r.damped],
+        "overdamped": [{"eigenvalue_per_s": o.eigenvalue, "time_constant_s": o.time_constant_s,
+                        "corner_frequency_hz": o.corner_frequency_hz} for o in r.overdamped],
+    }
