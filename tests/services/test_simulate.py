@@ -1,0 +1,87 @@
+"""havlab.services.simulate against the biodynamics core, on a migrated, seeded SQLite database."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from havlab.biodynamics import PAPER_4DOF, PAPER_5DOF_ISOLATOR, time_response
+from havlab.services import simulate
+from havlab.services.errors import InvalidInputError, NotFoundError
+from havlab.services.seed import seed
+from havlab.store import db as store_db
+from havlab.store.tables import Material, ParameterSetRow
+
+
+@pytest.fixture
+def session(tmp_path: Path) -> Iterator[Session]:
+    database = store_db.Database.from_url(f"sqlite:///{tmp_path / 'havlab.db'}")
+    store_db.upgrade(database.engine)
+    with database.write_session() as s:
+        seed(s)
+        s.commit()
+    with database.write_session() as s:
+        yield s
+    database.dispose()
+
+
+def test_stored_preset_and_inline_refs_give_the_same_model(session: Session) -> None:
+    row = session.scalars(select(ParameterSetRow).where(ParameterSetRow.name == "paper-4dof")).one()
+    stored, info = simulate.resolve_parameter_set(session, {"id": row.id}, ["p"])
+    assert info["origin"] == "stored" and info["id"] == row.id
+    preset, _ = simulate.resolve_parameter_set(session, {"preset": "paper-4dof"}, ["p"])
+    inline, _ = simulate.resolve_parameter_set(session, {"values": {
+        "name": "x", "segment_names": list(PAPER_4DOF.segment_names), "masses_kg": list(PAPER_4DOF.masses_kg),
+        "damping_ns_per_m": list(PAPER_4DOF.damping_ns_per_m),
+        "stiffness_n_per_m": list(PAPER_4DOF.stiffness_n_per_m)}}, ["p"])  # fmt: skip
+    for ps in (stored, preset, inline):
+        assert ps.masses_kg == PAPER_4DOF.masses_kg and ps.stiffness_n_per_m == PAPER_4DOF.stiffness_n_per_m
+    with pytest.raises(NotFoundError):
+        simulate.resolve_parameter_set(session, {"id": 10**6}, ["p"])
+    with pytest.raises(InvalidInputError) as info_err:
+        simulate.resolve_parameter_set(session, {"values": {"segment_names": ["a"], "masses_kg": [1.0],
+                                                            "damping_ns_per_m": [-1.0], "stiffness_n_per_m": [1.0]}},
+                                       ["body", "parameter_set"])  # fmt: skip
+    assert info_err.value.loc == ["body", "parameter_set", "values", "damping_ns_per_m", 0]
+
+
+def test_time_response_matches_core_and_decimates(session: Session) -> None:
+    out = simulate.simulate_time_response(session, {"parameter_set": {"preset": "paper-5dof-isolator"},
+                                                    "input": {"kind": "step", "amplitude": 5.0}, "duration_s": 0.1,
+                                                    "max_points": 100})  # fmt: skip
+    ref = time_response(PAPER_5DOF_ISOLATOR, "step", amplitude=5.0, duration_s=0.1)
+    assert out["stride"] == 21 and out["n_samples"] == ref.time_s.size
+    assert_allclose(out["segments"][2]["acceleration_m_per_s2"], ref.acceleration_m_per_s2[2, ::21])
+    assert_allclose(out["segments"][0]["peak_acceleration_m_per_s2"], ref.metrics[0].peak_acceleration_m_per_s2)
+
+
+def test_paper_isolator_material_composes_the_5dof_model(session: Session) -> None:
+    mat = session.scalars(select(Material).where(Material.name == "Paper isolator (Table 1)")).one()
+    iso, name = simulate.resolve_isolator(session, {"material_id": mat.id}, ["i"])
+    assert name == mat.name
+    assert iso == {"mass_kg": 0.0149, "stiffness_n_per_m": 5269.0, "damping_ns_per_m": 280.0}
+    out = simulate.simulate_frequency_response(session, {"parameter_sets": [{"preset": "paper-4dof"},
+                                                                            {"preset": "paper-5dof-isolator"}],
+                                                         "frequencies": {"n": 50}, "isolator": {"material_id": mat.id}})
+    # results: 4dof, 5dof, 4dof + material, 5dof + material; pairs: (0, 1) found, (0, 2) and (1, 3) composed
+    assert [(p["hand"], p["isolated"]) for p in out["insertion_ratios"]] == [(0, 1), (0, 2), (1, 3)]
+    composed = out["results"][2]["segments"]
+    assert_allclose(composed[0]["transmissibility_magnitude"],
+                    out["results"][1]["segments"][0]["transmissibility_magnitude"], rtol=1e-12)
+    assert np.all(np.array(out["results"][3]["impedance_real_ns_per_m"]) >= 0)
+
+
+def test_caps(session: Session) -> None:
+    with pytest.raises(InvalidInputError, match="at most 100000") as e:
+        simulate.simulate_time_response(session, {"parameter_set": {"preset": "paper-4dof"}, "duration_s": 10.0})
+    assert e.value.loc == ["body", "duration_s"]
+    with pytest.raises(InvalidInputError, match="exceeds") as e:
+        simulate.simulate_frequency_response(session, {"parameter_sets": [{"preset": "paper-4dof"}] * 5,
+                                                       "frequencies": {"n": 5000}})  # fmt: skip
+    assert e.value.loc == ["body", "frequencies", "n"]
