@@ -27,6 +27,8 @@ SEED_MATERIALS: tuple[dict[str, object], ...] = (
 def seed(session: Session) -> None:
     """Insert the presets and seed materials that are missing (by name); commits. Safe to run concurrently."""
     have_sets = set(session.scalars(select(ParameterSetRow.name)))
+    # read both before adding anything: a query after session.add() autoflushes, outside the try below
+    have_materials = set(session.scalars(select(Material.name)))
     for ps in PRESETS.values():
         if ps.name in have_sets:
             continue
@@ -43,7 +45,6 @@ def seed(session: Session) -> None:
                 notes=ps.notes,
             )
         )
-    have_materials = set(session.scalars(select(Material.name)))
     for values in SEED_MATERIALS:
         if values["name"] not in have_materials:
             session.add(Material(**values))
