@@ -199,8 +199,10 @@ def test_dockerfile_steps_install_and_serve(tmp_path: Path) -> None:
     cmd[cmd.index("--host") + 1] = "127.0.0.1"
     cmd[cmd.index("--port") + 1] = str(port)
     env["HAVLAB_DATA_DIR"] = str(tmp_path / "data")
-    server = subprocess.Popen([str(app / ".venv" / "bin" / cmd[0]), *cmd[1:]], cwd=tmp_path, env=env,
-                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    log = tmp_path / "serve.log"
+    with open(log, "wb") as out:
+        server = subprocess.Popen([str(app / ".venv" / "bin" / cmd[0]), *cmd[1:]], cwd=tmp_path, env=env,
+                                  stdout=out, stderr=subprocess.STDOUT)
     try:
         deadline = time.monotonic() + 90
         health = None
@@ -211,7 +213,7 @@ def test_dockerfile_steps_install_and_serve(tmp_path: Path) -> None:
                 break
             except OSError:
                 time.sleep(0.5)
-        assert health is not None, server.stdout.read().decode() if server.poll() is not None else "no answer"
+        assert health is not None, log.read_text()
         assert health["status"] == "ok" and health["database"] == "sqlite"
         assert (tmp_path / "data" / "havlab.db").is_file()
         with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=5) as r:
