@@ -14,10 +14,12 @@ Assembly (chain.py, statespace.py)
     handle and masses 1..n-1 are driven through spring/damper n.
 Time response (timeresponse.py)
     time_response(p, kind="step"|"impulse"|"sine"|"sweep"|"signal", amplitude=, duration_s=, sample_rate_hz=,
-    excitation=, frequency_hz=, start_hz=, end_hz=, signal=) -> TimeResponse (time_s, displacement_m,
-    velocity_m_per_s, acceleration_m_per_s2 (n, N) from the exact discretisation, acceleration_ivp_m_per_s2 from
-    solve_ivp Radau, solver_max_difference (relative to the largest peak), solver: SolverSettings,
-    metrics: SegmentMetrics per segment); step_response(p, amplitude); settling_time(t, y).
+    excitation=, frequency_hz=, start_hz=, end_hz=, signal=, ivp_max_samples=) -> TimeResponse (time_s,
+    displacement_m, velocity_m_per_s, acceleration_m_per_s2 (n, N) from the exact discretisation (matrix
+    exponential, first-order hold), acceleration_ivp_m_per_s2 from solve_ivp LSODA, solver_max_difference
+    (relative to the largest peak; < 1e-9 for steps), solver: SolverSettings, metrics: SegmentMetrics per
+    segment: peak, time of peak, 2 % settling time, RMS, final values); step_response(p, amplitude);
+    settling_time(t, y); timeresponse.exact_states(a, b, t, u, z0).
 Frequency response (frequency.py)
     frequency_grid(start_hz, stop_hz, n); frequency_response(p or [p, ...], frequencies_hz) -> FrequencyResponse
     (transmissibility X_i/X_n, receptance, accelerance, impedance F/v_n, apparent mass F/a_n);
