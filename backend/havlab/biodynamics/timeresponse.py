@@ -178,6 +178,7 @@ def input_function(
         return lambda t: amp * chirp(t, f0=start_hz, t1=duration_s, f1=end_hz, method=method, phi=-90)
     raise ValueError(f"input kind {kind!r} is not one of {list(INPUT_KINDS)}")
 
+
 #: Modal propagation is used while the eigenvector matrix of A_d is better conditioned than this.
 MODAL_CONDITION_LIMIT = 1e8
 
