@@ -21,10 +21,12 @@ export function withHouseLayout(layout = {}) {
     plot_bgcolor: "#ffffff",
     margin: { l: 64, r: 20, t: layout.title ? 48 : 24, b: 52 },
     hovermode: "closest",
-    legend: { orientation: "h", y: -0.2, x: 0, font: { size: 11 } },
+    legend: { orientation: "h", yanchor: "top", y: -0.18, x: 0, font: { size: 11 } },
     autosize: true,
   };
-  const out = { ...base, ...layout, font: { ...FONT, ...(layout.font || {}) } };
+  const out = { ...base, ...layout, font: { ...FONT, ...(layout.font || {}) }, legend: { ...base.legend, ...(layout.legend || {}) } };
+  // A horizontal legend goes below the x-axis title, not on top of it.
+  if (out.legend.orientation === "h" && (layout.legend || {}).y === undefined) Object.assign(out.legend, { yanchor: "top", y: -0.18 });
   for (const key of Object.keys(out)) {
     if (/^[xy]axis\d*$/.test(key)) out[key] = { gridcolor: "#e5e9ef", zerolinecolor: "#c5ccd6", linecolor: "#9aa5b1", automargin: true, ...out[key] };
   }

@@ -192,7 +192,7 @@ async function render(root, ctx) {
       simulated.push({ name: "4-DOF bare hand (fingers move with the handle)", bare: true, x: [1, 2000], y: [1, 1] });
       if (models.length) {
         try {
-          const resp = await api.post("/api/simulations/frequency-response", { parameter_sets: models.map((m) => m.set), start_hz: 1, stop_hz: 2000, n_frequencies: 300 });
+          const resp = await api.post("/api/simulations/frequency-response", { parameter_sets: models.map((m) => ({ values: m.set })), frequencies: { start_hz: 1, stop_hz: 2000, n: 300 } });
           models.forEach((m, i) => simulated.push({ name: m.name, ...fingersTransmissibility(resp, i) }));
         } catch (err) {
           simError = err;

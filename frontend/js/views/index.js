@@ -5,3 +5,4 @@ import "./recording.js";
 import "./models.js";
 import "./compare.js";
 import "./materials.js";
+import "./isolators.js";

@@ -11,7 +11,6 @@ import { h, replace, append, dataTable, field, fmt, num, loading, empty, errorBo
 
 const QUANTITIES = {
   acceleration: { label: "acceleration", unit: "m/s^2", keys: ["acceleration_m_per_s2", "acceleration"] },
-  velocity: { label: "velocity", unit: "m/s", keys: ["velocity_m_per_s", "velocity"] },
   displacement: { label: "displacement", unit: "m", keys: ["displacement_m", "displacement"] },
 };
 const FIELDS = [
@@ -99,20 +98,17 @@ function parameterEditor(set, onChange) {
   };
 }
 
-function series(resp, quantity) {
+function series(resp, quantity, timeS) {
   const q = QUANTITIES[quantity];
-  const t = resp.time_s || resp.t_s || [];
-  const names = resp.segment_names || (resp.segments || []).map((s) => s.name);
-  let matrix = pick(resp, q.keys);
-  if (!matrix && resp.segments) matrix = resp.segments.map((s) => pick(s, q.keys));
-  return { t, names: names || [], matrix: matrix || [] };
+  const segs = resp.segments || [];
+  return { t: timeS || resp.time_s || [], names: segs.map((x) => x.name), matrix: segs.map((x) => pick(x, q.keys) || []) };
 }
 
 function timeFigure(runs, quantity, segments, title) {
   const q = QUANTITIES[quantity];
   const data = [];
   runs.forEach((run, r) => {
-    const s = series(run.resp, quantity);
+    const s = series(run.resp, quantity, run.time_s);
     s.names.forEach((name, i) => {
       if (segments !== "all" && !segments.includes(name)) return;
       data.push({ type: "scatter", mode: "lines", x: s.t, y: s.matrix[i], name: `${run.label}: ${name}`, line: { width: 1.6, color: COLORS[i % COLORS.length], dash: r === 0 ? "solid" : "dash" } });
@@ -132,24 +128,18 @@ function metricsRows(runs) {
   return rows;
 }
 
-/** Rows of the modes table from a /modes answer: undamped natural frequencies, damped modes, real roots. */
+/** Rows of the modes table from a /modes answer: undamped natural frequencies with the segment that moves most,
+ * damped modes (complex pole pairs: natural and damped frequency, damping ratio) and over-damped real roots. The
+ * damped and undamped lists are not paired: damping couples the undamped modes. */
 export function modeRows(label, resp) {
   const names = resp.segment_names || [];
-  const undamped = resp.undamped || (resp.undamped_frequencies_hz || []).map((f, i) => ({ mode: i + 1, natural_frequency_hz: f }));
-  const damped = resp.damped || [];
-  const rows = undamped.map((u, i) => {
+  const rows = (resp.undamped || []).map((u, i) => {
     const shape = u.shape || [];
-    let dominant = "";
-    if (shape.length) {
-      const k = shape.reduce((best, v, j) => (Math.abs(v) > Math.abs(shape[best]) ? j : best), 0);
-      dominant = names[k] || `segment ${k + 1}`;
-    }
-    const d = damped[i] || null;
-    return { model: label, mode: u.mode ?? i + 1, undamped: pick(u, ["natural_frequency_hz", "frequency_hz"]), damped: d ? pick(d, ["damped_frequency_hz"]) : null, zeta: d ? pick(d, ["damping_ratio"]) : null, dominant: dominant ? `largest motion: ${dominant}` : "" };
+    const k = shape.reduce((best, v, j) => (Math.abs(v) > Math.abs(shape[best]) ? j : best), 0);
+    return { model: label, kind: "undamped", n: u.mode ?? i + 1, fn: u.natural_frequency_hz, fd: null, zeta: null, tau: null, dominant: shape.length ? names[k] || `segment ${k + 1}` : "" };
   });
-  for (const o of resp.overdamped || []) {
-    rows.push({ model: label, mode: "overdamped", undamped: null, damped: null, zeta: null, dominant: `real root ${num(pick(o, ["eigenvalue_per_s"]), 4)} 1/s (time constant ${num(o.time_constant_s, 3)} s)` });
-  }
+  (resp.damped || []).forEach((d, i) => rows.push({ model: label, kind: "damped", n: i + 1, fn: d.natural_frequency_hz, fd: d.damped_frequency_hz, zeta: d.damping_ratio, tau: null, dominant: "" }));
+  (resp.overdamped || []).forEach((o, i) => rows.push({ model: label, kind: "over-damped root", n: i + 1, fn: o.corner_frequency_hz, fd: null, zeta: null, tau: o.time_constant_s, dominant: "" }));
   return rows;
 }
 
@@ -161,7 +151,7 @@ async function render(root, ctx) {
     material: p.material || "",
     input: p.input || "step",
     excitation: p.exc || "force",
-    amplitude: p.amp || "1",
+    amplitude: p.amp || "5",
     frequency: p.freq || "20",
     start: p.f0 || "2",
     end: p.f1 || "500",
@@ -170,11 +160,11 @@ async function render(root, ctx) {
     duration: p.dur || "0.4",
     rate: p.fs || "5000",
     quantity: p.q || "acceleration",
-    segment: p.seg || "fingers",
+    segment: p.seg || "upper arm",
     layout: p.layout || "overlay",
   };
   const head = h("div", { class: "view-head" }, h("div", { class: "view-head-text" }, h("h1", { text: "Hand-arm models" }),
-    h("p", { class: "lead", text: "Lumped mass-spring-damper chains of the paper: the 4-DOF bare hand and the 5-DOF hand with an isolator layer (Table 1). The shoulder is fixed; the handle acts on the outermost mass." })));
+    h("p", { class: "lead", text: "Lumped mass-spring-damper chains of the paper: the 4-DOF bare hand and the 5-DOF hand with an isolator layer (Table 1). The shoulder is fixed; the handle acts on the outermost mass. The defaults reproduce the paper's Fig. 7/8: a 5 N handle-force step, upper-arm acceleration (docs/paper-reproduction.md)." })));
   const controls = h("section", { class: "panel", "aria-label": "Model choices" }, loading("Loading parameter sets…"));
   const results = h("div", { class: "stack", id: "model-results" });
   append(root, head, h("div", { class: "grid-side" }, controls, results));
@@ -224,6 +214,19 @@ async function render(root, ctx) {
   const f0Field = field("Sweep from", f0Input, { unit: "Hz" });
   const f1Field = field("Sweep to", f1Input, { unit: "Hz" });
   const recField = field("Recording (handle acceleration)", recSelect, { hint: "drives the model with the measured ride" });
+  const rchSelect = h("select", { id: "input-channel" });
+  const rchField = field("Channel", rchSelect);
+  function fillChannels() {
+    const rec = recordings.find((r) => String(r.id) === String(recSelect.value));
+    const chans = rec ? rec.channels || [] : [];
+    replace(rchSelect, chans.map((c, i) => h("option", { value: String(i), text: `${c.name}${c.axis ? ` (${c.axis})` : ""} [${unitLabel(c.unit)}]` })));
+    if (chans[Number(state.channel)]) rchSelect.value = String(state.channel);
+  }
+  fillChannels();
+  recSelect.addEventListener("change", fillChannels);
+  rchSelect.addEventListener("change", () => {
+    state.channel = rchSelect.value;
+  });
   const durField = field("Duration", durInput, { unit: "s" });
   const rateField = field("Sample rate", rateInput, { unit: "Hz" });
   const materialField = field("Isolator material (5-DOF)", materialSelect, { hint: usable.length ? "m5, k5, c5 from the materials catalogue" : "give a material m5, k5 and c5 on the Materials view" });
@@ -261,6 +264,8 @@ async function render(root, ctx) {
     f0Field.classList.toggle("hidden", kind !== "sweep");
     f1Field.classList.toggle("hidden", kind !== "sweep");
     recField.classList.toggle("hidden", kind !== "recording");
+    rchField.classList.toggle("hidden", kind !== "recording");
+    rateField.classList.toggle("hidden", kind === "recording");
     materialField.classList.toggle("hidden", state.model === "4dof");
     const unit = kind === "impulse" ? (state.excitation === "force" ? "N s" : "m/s") : state.excitation === "force" ? "N" : "m/s^2";
     ampField.querySelector(".unit").textContent = unitLabel(unit);
@@ -268,7 +273,7 @@ async function render(root, ctx) {
       state.excitation = "motion";
       excGroup.querySelector('input[value="motion"]').checked = true;
     }
-    ctx.setParams({ model: state.model, set: setSelect.value, material: materialSelect.value, input: kind, exc: state.excitation, amp: ampInput.value, freq: freqInput.value, f0: f0Input.value, f1: f1Input.value, rec: recSelect.value, dur: durInput.value, fs: rateInput.value, q: state.quantity, seg: state.segment, layout: state.layout });
+    ctx.setParams({ model: state.model, set: setSelect.value, material: materialSelect.value, input: kind, exc: state.excitation, amp: ampInput.value, freq: freqInput.value, f0: f0Input.value, f1: f1Input.value, rec: recSelect.value, rch: rchSelect.value, dur: durInput.value, fs: rateInput.value, q: state.quantity, seg: state.segment, layout: state.layout });
   }
   for (const el of [inputSelect, materialSelect, recSelect]) el.addEventListener("change", sync);
   for (const el of [ampInput, freqInput, f0Input, f1Input, durInput, rateInput]) el.addEventListener("change", sync);
@@ -278,7 +283,7 @@ async function render(root, ctx) {
     field("Hand parameter set (4-DOF)", setSelect),
     materialField,
     excGroup,
-    h("div", { class: "form-grid" }, field("Input", inputSelect), ampField, freqField, f0Field, f1Field, recField, durField, rateField),
+    h("div", { class: "form-grid" }, field("Input", inputSelect), ampField, freqField, f0Field, f1Field, recField, rchField, durField, rateField),
     formMsg,
     h("div", { class: "form-actions" }, runBtn));
   replace(controls, h("h2", { text: "Model and input" }), form, editorSlot);
@@ -340,7 +345,7 @@ async function render(root, ctx) {
         errors.push("recording");
       }
       out.recording_id = Number(recSelect.value);
-      out.channel = 0;
+      out.channel = rchSelect.value || null;
     }
     const duration = numberOf(durInput, durField, "duration");
     const rate = numberOf(rateInput, rateField, "rate");
@@ -369,14 +374,18 @@ async function render(root, ctx) {
     runBtn.disabled = true;
     purgeAll(results);
     replace(results, loading("Simulating…"));
+    const ref = (set) => ({ values: set });
+    const timeBody = { parameter_set: ref(models[0].set), compare_with: models.slice(1).map((m) => ref(m.set)), excitation: state.excitation, input, duration_s: duration };
+    if (input.kind !== "recording") timeBody.sample_rate_hz = rate;
     try {
-      const body = (set) => ({ parameter_set: set, excitation: state.excitation, input, duration_s: duration, sample_rate_hz: rate });
-      const [timeRuns, freq, modeSets] = await Promise.all([
-        Promise.all(models.map((m) => api.post("/api/simulations/time-response", body(m.set)).then((resp) => ({ ...m, resp })))),
-        api.post("/api/simulations/frequency-response", { parameter_sets: models.map((m) => m.set), start_hz: 1, stop_hz: 2000, n_frequencies: 400 }, { query: { format: "plotly" } }).catch((err) => ({ error: err })),
-        Promise.all(models.map((m) => api.post("/api/simulations/modes", { parameter_set: m.set }).then((resp) => ({ ...m, resp })).catch((err) => ({ ...m, error: err })))),
+      const [time, freq, modeSets] = await Promise.all([
+        api.post("/api/simulations/time-response", timeBody),
+        api.post("/api/simulations/frequency-response", { parameter_sets: models.map((m) => ref(m.set)), frequencies: { start_hz: 1, stop_hz: 2000, n: 400 } }, { query: { format: "plotly" } }).catch((err) => ({ error: err })),
+        Promise.all(models.map((m) => api.post("/api/simulations/modes", { parameter_set: ref(m.set), excitation: state.excitation }).then((resp) => ({ ...m, resp })).catch((err) => ({ ...m, error: err })))),
       ]);
-      showResults(timeRuns, freq, modeSets);
+      const results_ = [time, ...(time.comparisons || [])];
+      const runs = models.map((m, i) => ({ ...m, resp: results_[i], time_s: time.time_s }));
+      showResults(runs, freq, modeSets, time);
     } catch (err) {
       const rest = showFieldErrors({ duration_s: durField, sample_rate_hz: rateField, amplitude: ampField, frequency_hz: freqField, start_hz: f0Field, end_hz: f1Field, recording_id: recField }, err);
       editor.showServerErrors(err);
@@ -391,7 +400,7 @@ async function render(root, ctx) {
     run();
   });
 
-  function showResults(runs, freq, modeSets) {
+  function showResults(runs, freq, modeSets, time) {
     const out = [];
     // Time plots: quantity and segment pickers, overlay (paper Fig. 7/8) or side by side.
     const allNames = runs[0] ? series(runs[0].resp, "acceleration").names : [];
@@ -406,11 +415,12 @@ async function render(root, ctx) {
     function drawTime() {
       purgeAll(timeSlot);
       const segs = segSelect.value === "all" ? "all" : [segSelect.value];
-      const inputUnit = runs[0].resp.input_unit ? ` · input in ${unitLabel(runs[0].resp.input_unit)}` : "";
+      const inp = time.input || {};
+      const inputText = `Input: ${inp.kind || ""} ${inp.kind === "recording" ? `${inp.channel_name || ""} of recording ${inp.recording_id}` : fmt(inp.amplitude, inp.unit)} (${state.excitation === "force" ? "handle force" : "handle motion"}) · ${fmt(time.duration_s, "s")} at ${fmt(time.sample_rate_hz, "Hz")}, ${Number(time.n_samples).toLocaleString("en-US")} samples simulated${time.stride > 1 ? `, every ${time.stride}th shown` : ""}`;
       if (state.layout === "side" && runs.length > 1) {
-        replace(timeSlot, h("div", { class: "grid-2" }, runs.map((r) => figureBlock(timeFigure([r], state.quantity, segs), { title: `${r.label}: ${QUANTITIES[state.quantity].label}`, filename: `model-${r.key}-${state.quantity}`, height: 340 }))));
+        replace(timeSlot, h("div", { class: "grid-2" }, runs.map((r) => figureBlock(timeFigure([r], state.quantity, segs), { title: `${r.label}: ${QUANTITIES[state.quantity].label}`, filename: `model-${r.key}-${state.quantity}`, height: 340, note: inputText }))));
       } else {
-        replace(timeSlot, figureBlock(timeFigure(runs, state.quantity, segs), { title: `Segment ${QUANTITIES[state.quantity].label} over time${runs.length > 1 ? " (solid: 4-DOF bare, dashed: 5-DOF isolator)" : ""}`, filename: `models-${state.quantity}`, height: 380, note: `${inputUnit ? inputUnit.slice(3) : ""}` }));
+        replace(timeSlot, figureBlock(timeFigure(runs, state.quantity, segs), { title: `Segment ${QUANTITIES[state.quantity].label} over time${runs.length > 1 ? " (solid: 4-DOF bare, dashed: 5-DOF isolator)" : ""}`, filename: `models-${state.quantity}`, height: 380, note: inputText }));
       }
     }
     segSelect.addEventListener("change", () => {
@@ -427,22 +437,23 @@ async function render(root, ctx) {
       h("div", { class: "toolbar" }, field("Quantity", qSelect), field("Segment", segSelect), runs.length > 1 ? layoutGroup : null), timeSlot));
 
     // Solver difference and segment metrics.
-    const solverRows = runs.map((r) => ({ model: r.label, diff: pick(r.resp, ["solver_max_difference", "solver_difference"]), method: r.resp.solver ? `${r.resp.solver.discretisation || "exact discretisation"} vs ${r.resp.solver.ivp_method || "solve_ivp"}` : "" }));
+    const solverRows = runs.map((r) => ({ model: r.label, diff: pick(r.resp, ["solver_max_difference"]), diffAbs: pick(r.resp, ["solver_max_difference_m_per_s2"]), method: r.resp.solver ? `${r.resp.solver.discretisation} vs ${r.resp.solver.ivp_method} (rtol ${r.resp.solver.ivp_rtol}, ${Number(r.resp.solver.ivp_samples).toLocaleString("en-US")} samples)` : "" }));
     out.push(h("section", { class: "panel", "aria-labelledby": "solver-title" }, h("h2", { id: "solver-title", text: "Peaks and solver check" }),
       h("p", { class: "muted", text: "Each run is solved twice: the exact zero-order-hold discretisation of the state space and an adaptive implicit ODE solver. The difference is the largest gap between the two acceleration curves relative to the largest peak." }),
       dataTable([
         { key: "model", label: "Model" },
         { key: "method", label: "Solvers compared" },
         { key: "diff", label: "Max. difference", unit: "% of peak", numeric: true, render: (r) => (r.diff === null ? "–" : num(100 * r.diff, 3)), csv: (r) => (r.diff === null ? "" : 100 * r.diff) },
+        { key: "diffAbs", label: "Max. difference", unit: "m/s^2", numeric: true, render: (r) => num(r.diffAbs, 3) },
       ], solverRows, { filename: "models-solver-difference", id: "solver-table" }),
       h("h3", { text: "Segment metrics", style: { marginTop: "0.8rem" } }),
       dataTable([
         { key: "model", label: "Model" },
         { key: "name", label: "Segment" },
-        { key: "peak_acceleration_m_per_s2", label: "Peak acceleration", unit: "m/s^2", numeric: true, render: (m) => num(pick(m, ["peak_acceleration_m_per_s2", "peak_m_per_s2"])), value: (m) => pick(m, ["peak_acceleration_m_per_s2", "peak_m_per_s2"]) },
+        { key: "peak_acceleration_m_per_s2", label: "Peak accel.", unit: "m/s^2", numeric: true, render: (m) => num(pick(m, ["peak_acceleration_m_per_s2", "peak_m_per_s2"])), value: (m) => pick(m, ["peak_acceleration_m_per_s2", "peak_m_per_s2"]) },
         { key: "time_of_peak_s", label: "Time of peak", unit: "s", numeric: true, render: (m) => num(m.time_of_peak_s) },
         { key: "settling_time_s", label: "Settling time (2 %)", unit: "s", numeric: true, render: (m) => num(m.settling_time_s) },
-        { key: "rms_acceleration_m_per_s2", label: "RMS acceleration", unit: "m/s^2", numeric: true, render: (m) => num(pick(m, ["rms_acceleration_m_per_s2", "rms_m_per_s2"])), value: (m) => pick(m, ["rms_acceleration_m_per_s2", "rms_m_per_s2"]) },
+        { key: "rms_acceleration_m_per_s2", label: "RMS accel.", unit: "m/s^2", numeric: true, render: (m) => num(pick(m, ["rms_acceleration_m_per_s2", "rms_m_per_s2"])), value: (m) => pick(m, ["rms_acceleration_m_per_s2", "rms_m_per_s2"]) },
         { key: "final_displacement_m", label: "Final displacement", unit: "m", numeric: true, render: (m) => num(m.final_displacement_m) },
       ], metricsRows(runs), { filename: "models-segment-metrics", id: "segment-metrics-table" })));
 
@@ -457,13 +468,16 @@ async function render(root, ctx) {
     const modeErr = modeSets.find((m) => m.error);
     out.push(h("section", { class: "panel", "aria-labelledby": "modes-title" }, h("h2", { id: "modes-title", text: "Modes" }),
       modeErr ? errorBox(modeErr.error, "Modes could not be computed") : null,
+      h("p", { class: "muted", text: `Handle ${state.excitation === "force" ? "free (force excitation)" : "held (motion excitation): the handle mass moves with the handle"}. Over-damped roots are listed with their corner frequency |λ|/2π.` }),
       dataTable([
         { key: "model", label: "Model" },
-        { key: "mode", label: "Mode" },
-        { key: "undamped", label: "Undamped natural frequency", unit: "Hz", numeric: true, render: (r) => num(r.undamped) },
-        { key: "damped", label: "Damped frequency", unit: "Hz", numeric: true, render: (r) => num(r.damped) },
+        { key: "kind", label: "Kind" },
+        { key: "n", label: "#", numeric: true },
+        { key: "fn", label: "Natural frequency", unit: "Hz", numeric: true, render: (r) => num(r.fn) },
+        { key: "fd", label: "Damped frequency", unit: "Hz", numeric: true, render: (r) => num(r.fd) },
         { key: "zeta", label: "Damping ratio ζ", unit: "1", numeric: true, render: (r) => num(r.zeta, 3) },
-        { key: "dominant", label: "Notes" },
+        { key: "tau", label: "Time constant", unit: "s", numeric: true, render: (r) => num(r.tau, 3) },
+        { key: "dominant", label: "Largest motion" },
       ], modeRowsAll, { filename: "models-modes", emptyText: "No modes returned.", id: "modes-table" })));
     replace(results, out);
     drawTime();

@@ -1,0 +1,356 @@
+// Model meets measurement (issue 6): drive the hand-arm models with a recorded ride (predicted acceleration at
+// every segment, bare hand and with an isolator), identify an isolator's stiffness and damping from two rides,
+// explore isolator designs (heat map + tornado), and export a comparison report (HTML, CSV).
+// Every number carries its unit; all text goes through textContent (util.js h()); choices live in the URL.
+
+import * as api from "../api.js";
+import { registerView } from "../router.js";
+import { isSynthetic } from "../firstrun.js";
+import { figureBlock, lineFigure, purgeAll } from "../plots.js";
+import { materialLabel } from "./recordings.js";
+import { h, replace, append, dataTable, field, fmt, num, loading, empty, errorBox, note, select, parseNumber, downloadBlob, fileSlug } from "../util.js";
+
+const kpi = (label, value, id) => h("div", { class: "kpi", id: id || null }, h("div", { class: "kpi-label", text: label }), h("div", { class: "kpi-value", text: value }));
+const hasProps = (m) => m && m.stiffness_n_per_m !== null && m.stiffness_n_per_m !== undefined && m.damping_ns_per_m !== null && m.damping_ns_per_m !== undefined;
+
+function recordingOptions(recordings, byId) {
+  return recordings.map((r) => ({ value: r.id, label: `${r.name} · ${materialLabel(r, byId)}${isSynthetic(r) ? " · synthetic" : ""}` }));
+}
+
+function channelSelect(rec, value, id) {
+  const chans = ((rec && rec.channels) || []).filter((c) => !c.unit || c.unit === "m/s^2");
+  const opts = chans.map((c) => ({ value: c.name, label: `${c.name}${c.axis ? ` (${c.axis})` : ""}` }));
+  const strongest = chans.find((c) => c.axis === "z") || chans[0];
+  const v = opts.some((o) => o.value === value) ? value : strongest ? strongest.name : "";
+  return select(opts, v, { id });
+}
+
+function numberInput(name, value) {
+  return h("input", { type: "text", inputmode: "decimal", name, id: name, value: value === null || value === undefined ? "" : String(value), autocomplete: "off" });
+}
+
+// ------------------------------------------------------------------------------------------------ predict
+
+function predictPanel(ctx, recordings, materials, byId) {
+  const panel = h("section", { class: "panel", "aria-labelledby": "pred-title" });
+  const recSel = select(recordingOptions(recordings, byId), ctx.params.p_rec || (recordings.find((r) => !r.material_id) || recordings[0]).id, { id: "pred-recording" });
+  const chSlot = h("div");
+  let chSel = null;
+  const drawChannel = () => {
+    chSel = channelSelect(recordings.find((r) => String(r.id) === recSel.value), ctx.params.p_ch, "pred-channel");
+    replace(chSlot, field("Channel", chSel));
+  };
+  recSel.addEventListener("change", drawChannel);
+  drawChannel();
+  const usable = materials.filter(hasProps);
+  const matSel = select([{ value: "", label: "none: bare 4-DOF hand only" }, ...usable.map((m) => ({ value: m.id, label: `${m.name} (k ${fmt(m.stiffness_n_per_m, "N/m", 3)}, c ${fmt(m.damping_ns_per_m, "N s/m", 3)})` }))],
+    ctx.params.p_mat || (usable.find((m) => m.properties_origin === "paper") || usable[0] || { id: "" }).id, { id: "pred-material" });
+  const methodSel = select([{ value: "auto", label: "auto (convolution, one FFT for long rides)" }, { value: "frequency", label: "frequency domain (convolution)" }, { value: "spectral", label: "spectral (one FFT, RMS only)" }, { value: "time", label: "time domain (state space, short rides)" }], ctx.params.p_method || "auto", { id: "pred-method" });
+  const btn = h("button", { type: "submit", class: "btn btn-primary", id: "run-predict", text: "Predict" });
+  const out = h("div", { class: "stack", id: "predict-results" });
+  const form = h("form", { novalidate: true },
+    h("div", { class: "form-grid" }, field("Ride (handle acceleration)", recSel), chSlot, field("Isolator material", matSel, { hint: "materials with known stiffness and damping" }), field("Solver", methodSel)),
+    h("div", { class: "form-actions" }, btn));
+  append(panel, h("h2", { id: "pred-title", text: "1 · Predict what reaches the arm" }),
+    h("p", { class: "muted", text: "The recorded handle acceleration drives the models as a handle motion: on the bare 4-DOF hand the fingers move with the handle; on the 5-DOF model the isolator sits between the handle and the fingers." }),
+    form, out);
+
+  async function run() {
+    ctx.setParams({ p_rec: recSel.value, p_ch: chSel.value, p_mat: matSel.value, p_method: methodSel.value });
+    btn.disabled = true;
+    purgeAll(out);
+    replace(out, loading("Predicting the ride at every segment…"));
+    const body = { recording_id: Number(recSel.value), channel: chSel.value || null, method: methodSel.value };
+    if (matSel.value) body.material_id = Number(matSel.value);
+    try {
+      const [ans, fig] = await Promise.all([api.post("/api/isolators/predict", body), api.post("/api/isolators/predict", body, { query: { format: "plotly" } })]);
+      const iso = ans.isolator;
+      const fingers = ans.segments[ans.segments.length - 1];
+      const rows = ans.segments;
+      const prev = ans.preview;
+      const series = [{ name: "handle", x: prev.time_s, y: prev.handle_m_per_s2 }];
+      const last = rows[rows.length - 1].name;
+      if (prev.isolated_m_per_s2) series.push({ name: `${last} with ${iso.name}`, x: prev.time_s, y: prev.isolated_m_per_s2[last] });
+      const palm = rows.length > 1 ? rows[rows.length - 2].name : null;
+      if (palm) series.push({ name: `${palm}, bare hand`, x: prev.time_s, y: prev.bare_m_per_s2[palm], dash: "dot" });
+      replace(out,
+        h("div", { class: "kpis", id: "predict-kpis" },
+          kpi("Handle RMS", fmt(ans.handle_rms_m_per_s2, "m/s^2")),
+          kpi("Handle a_hw (Wh)", fmt(ans.handle_weighted_rms_m_per_s2, "m/s^2")),
+          kpi(`${fingers.name} RMS with isolator`, iso ? fmt(fingers.isolated_rms_m_per_s2, "m/s^2") : "no isolator"),
+          kpi(`${fingers.name}: predicted reduction`, iso ? fmt(fingers.reduction_percent, "%", 3) : "–", "predict-reduction"),
+          kpi(`${fingers.name}: Wh reduction`, iso ? fmt(fingers.weighted_reduction_percent, "%", 3) : "–"),
+          kpi("Solver", `${ans.method}, ${num(ans.elapsed_s, 2)} s`)),
+        dataTable([
+          { key: "name", label: "Segment" },
+          { key: "bare", label: "RMS, bare hand", unit: "m/s^2", numeric: true, value: (r) => r.bare_rms_m_per_s2, render: (r) => num(r.bare_rms_m_per_s2) },
+          { key: "iso", label: "RMS, with isolator", unit: "m/s^2", numeric: true, value: (r) => r.isolated_rms_m_per_s2, render: (r) => num(r.isolated_rms_m_per_s2) },
+          { key: "red", label: "Reduction", unit: "%", numeric: true, value: (r) => r.reduction_percent, render: (r) => num(r.reduction_percent, 4) },
+          { key: "bare_w", label: "a_hw, bare hand", unit: "m/s^2", numeric: true, value: (r) => r.bare_weighted_rms_m_per_s2, render: (r) => num(r.bare_weighted_rms_m_per_s2) },
+          { key: "iso_w", label: "a_hw, with isolator", unit: "m/s^2", numeric: true, value: (r) => r.isolated_weighted_rms_m_per_s2, render: (r) => num(r.isolated_weighted_rms_m_per_s2) },
+          { key: "red_w", label: "Reduction Wh", unit: "%", numeric: true, value: (r) => r.weighted_reduction_percent, render: (r) => num(r.weighted_reduction_percent, 4) },
+        ], rows, { id: "predict-table", filename: `havlab-predicted-${fileSlug(ans.recording_name)}`, caption: `${ans.recording_name} / ${ans.channel} · hand ${ans.hand}${iso ? ` · isolator ${iso.name}` : ""}` }),
+        figureBlock(fig, { title: "Predicted RMS acceleration per segment", filename: "havlab-predicted-segments", height: 360 }),
+        figureBlock(lineFigure(series, { xTitle: "time [s]", yTitle: "acceleration [m/s²]" }), { title: `Predicted signals, first ${num(prev.time_s[prev.time_s.length - 1] || 0, 3)} s`, filename: "havlab-predicted-signals", height: 320 }));
+    } catch (err) {
+      replace(out, errorBox(err, "The prediction failed"));
+    } finally {
+      btn.disabled = false;
+    }
+  }
+  form.addEventListener("submit", (ev) => {
+    ev.preventDefault();
+    run();
+  });
+  if (ctx.params.p_rec) run();
+  return panel;
+}
+
+// ------------------------------------------------------------------------------------------------ fit
+
+function fitPanel(ctx, recordings, materials, byId, onStored) {
+  const panel = h("section", { class: "panel", "aria-labelledby": "fit-title" });
+  const bare = recordings.filter((r) => !r.material_id);
+  const withIso = recordings.filter((r) => r.material_id);
+  const bareSel = select(recordingOptions([...bare, ...withIso], byId), ctx.params.f_bare || (bare[0] || recordings[0]).id, { id: "fit-bare" });
+  const isoSel = select(recordingOptions([...withIso, ...bare], byId), ctx.params.f_iso || (withIso[withIso.length - 1] || recordings[1] || recordings[0]).id, { id: "fit-isolator" });
+  const chSlot = h("div");
+  let chSel = null;
+  const drawChannel = () => {
+    chSel = channelSelect(recordings.find((r) => String(r.id) === bareSel.value), ctx.params.f_ch, "fit-channel");
+    replace(chSlot, field("Channel (both rides)", chSel));
+  };
+  bareSel.addEventListener("change", drawChannel);
+  drawChannel();
+  const matSel = select([{ value: "", label: "the isolator ride's material" }, ...materials.map((m) => ({ value: m.id, label: m.name }))], ctx.params.f_mat || "", { id: "fit-material" });
+  const storeBox = h("input", { type: "checkbox", id: "fit-store", checked: ctx.params.f_store !== "0" });
+  const bandMin = numberInput("fit-band-min", ctx.params.f_lo || 6.3);
+  const bandMax = numberInput("fit-band-max", ctx.params.f_hi || 1250);
+  const btn = h("button", { type: "submit", class: "btn btn-primary", id: "run-fit", text: "Fit isolator" });
+  const msg = h("div", { "aria-live": "polite" });
+  const out = h("div", { class: "stack", id: "fit-results" });
+  const form = h("form", { novalidate: true },
+    h("div", { class: "form-grid" }, field("Bare-handle ride", bareSel), field("Ride with the isolator", isoSel), chSlot,
+      field("Lowest band", bandMin, { unit: "Hz" }), field("Highest band", bandMax, { unit: "Hz" }), field("Store on material", matSel)),
+    h("label", { for: "fit-store", class: "radio" }, storeBox, " store the fitted stiffness and damping on the material"),
+    msg, h("div", { class: "form-actions" }, btn));
+  append(panel, h("h2", { id: "fit-title", text: "2 · Identify an isolator from two rides" }),
+    h("p", { class: "muted", text: "The measured band ratio (isolator ride over bare ride) is fitted with the 5-DOF handle → fingers transmissibility over the third-octave bands with enough signal; uncertainties from the Jacobian of the least-squares fit." }),
+    form, out);
+
+  async function run() {
+    replace(msg);
+    const lo = parseNumber(bandMin.value);
+    const hi = parseNumber(bandMax.value);
+    if (!(lo > 0) || !(hi >= lo)) {
+      replace(msg, note("error", "Give the band range in Hz, lowest first (e.g. 6.3 Hz to 1250 Hz)."));
+      return;
+    }
+    if (bareSel.value === isoSel.value) {
+      replace(msg, note("error", "Pick two different rides: one on the bare handle, one with the isolator."));
+      return;
+    }
+    ctx.setParams({ f_bare: bareSel.value, f_iso: isoSel.value, f_ch: chSel.value, f_mat: matSel.value, f_store: storeBox.checked ? "" : "0", f_lo: lo, f_hi: hi });
+    btn.disabled = true;
+    purgeAll(out);
+    replace(out, loading("Fitting stiffness and damping…"));
+    const body = { bare_recording_id: Number(bareSel.value), isolator_recording_id: Number(isoSel.value), channel: chSel.value || null, band_min_hz: lo, band_max_hz: hi, store: storeBox.checked };
+    if (matSel.value) body.material_id = Number(matSel.value);
+    try {
+      const ans = await api.post("/api/isolators/fit", body);
+      const fig = await api.post("/api/isolators/fit", { ...body, store: false }, { query: { format: "plotly" } });
+      const used = ans.bands.filter((b) => b.used);
+      replace(out,
+        h("div", { class: "kpis", id: "fit-kpis" },
+          kpi("Stiffness k5", `${fmt(ans.stiffness_n_per_m, "N/m")} ± ${fmt(ans.stiffness_uncertainty_n_per_m, "N/m", 2)}`, "fit-stiffness"),
+          kpi("Damping c5", `${fmt(ans.damping_ns_per_m, "N s/m")} ± ${fmt(ans.damping_uncertainty_ns_per_m, "N s/m", 2)}`, "fit-damping"),
+          kpi("Fit quality", `R² ${num(ans.r_squared, 4)}, ${fmt(ans.rms_log_error_db, "dB", 2)} RMS`),
+          kpi("Bands used", `${ans.n_bands}, ${fmt(ans.band_range_hz[0], "Hz", 3)} – ${fmt(ans.band_range_hz[1], "Hz", 4)}`),
+          kpi("Reduction measured / predicted", `${fmt(ans.measured_reduction_percent, "%", 3)} / ${fmt(ans.predicted_reduction_percent, "%", 3)}`)),
+        ans.stored ? note("success", `Stored on “${ans.material.name}” (${ans.properties_source}).`) : note("info", `Not stored${ans.warnings.length ? ": " + ans.warnings.join("; ") : "."}`),
+        figureBlock(fig, { title: "Measured vs. model transmissibility handle → fingers", filename: "havlab-isolator-fit", height: 400 }),
+        dataTable([
+          { key: "nominal_hz", label: "Band", unit: "Hz", numeric: true, render: (r) => num(r.nominal_hz, 4) },
+          { key: "measured", label: "Measured ratio", unit: "1", numeric: true, render: (r) => num(r.measured, 4) },
+          { key: "model", label: "Model ratio", unit: "1", numeric: true, render: (r) => num(r.model, 4) },
+          { key: "used", label: "Used", value: (r) => (r.used ? "yes" : "no (too little signal)") },
+        ], ans.bands, { id: "fit-bands", filename: "havlab-isolator-fit-bands", caption: `${used.length} of ${ans.bands.length} bands used` }));
+      if (ans.stored) onStored();
+    } catch (err) {
+      replace(out, errorBox(err, "The fit failed"));
+    } finally {
+      btn.disabled = false;
+    }
+  }
+  form.addEventListener("submit", (ev) => {
+    ev.preventDefault();
+    run();
+  });
+  return panel;
+}
+
+// ------------------------------------------------------------------------------------------------ design
+
+function designPanel(ctx, recordings, byId) {
+  const panel = h("section", { class: "panel", "aria-labelledby": "design-title" });
+  const recSel = select(recordingOptions(recordings, byId), ctx.params.d_rec || (recordings.find((r) => !r.material_id) || recordings[0]).id, { id: "design-recording" });
+  const chSlot = h("div");
+  let chSel = null;
+  const drawChannel = () => {
+    chSel = channelSelect(recordings.find((r) => String(r.id) === recSel.value), ctx.params.d_ch, "design-channel");
+    replace(chSlot, field("Channel", chSel));
+  };
+  recSel.addEventListener("change", drawChannel);
+  drawChannel();
+  const inputs = {
+    kmin: numberInput("design-kmin", ctx.params.d_kmin || 1000), kmax: numberInput("design-kmax", ctx.params.d_kmax || 1000000),
+    cmin: numberInput("design-cmin", ctx.params.d_cmin || 1), cmax: numberInput("design-cmax", ctx.params.d_cmax || 1000),
+    n: numberInput("design-n", ctx.params.d_n || 41),
+  };
+  const btn = h("button", { type: "submit", class: "btn btn-primary", id: "run-design", text: "Explore designs" });
+  const msg = h("div", { "aria-live": "polite" });
+  const out = h("div", { class: "stack", id: "design-results" });
+  const form = h("form", { novalidate: true },
+    h("div", { class: "form-grid" }, field("Ride (its spectrum)", recSel), chSlot,
+      field("Stiffness from", inputs.kmin, { unit: "N/m" }), field("Stiffness to", inputs.kmax, { unit: "N/m" }),
+      field("Damping from", inputs.cmin, { unit: "N s/m" }), field("Damping to", inputs.cmax, { unit: "N s/m" }),
+      field("Grid points per axis", inputs.n, { hint: "2 to 200" })),
+    msg, h("div", { class: "form-actions" }, btn));
+  append(panel, h("h2", { id: "design-title", text: "3 · Explore isolator designs" }),
+    h("p", { class: "muted", text: "Predicted reduction of the Wh-weighted finger acceleration (ISO 5349-1) for this ride over isolator stiffness × damping, the catalogue materials marked, and how much the answer depends on each hand-arm parameter (±20 %)." }),
+    form, out);
+
+  async function run() {
+    replace(msg);
+    const v = Object.fromEntries(Object.entries(inputs).map(([k, el]) => [k, parseNumber(el.value)]));
+    if (!(v.kmin > 0 && v.kmax > v.kmin && v.cmin > 0 && v.cmax > v.cmin)) {
+      replace(msg, note("error", "Give positive ranges with the upper value above the lower one (stiffness in N/m, damping in N s/m)."));
+      return;
+    }
+    if (!(Number.isInteger(v.n) && v.n >= 2 && v.n <= 200)) {
+      replace(msg, note("error", "Grid points per axis: a whole number from 2 to 200."));
+      return;
+    }
+    ctx.setParams({ d_rec: recSel.value, d_ch: chSel.value, d_kmin: v.kmin, d_kmax: v.kmax, d_cmin: v.cmin, d_cmax: v.cmax, d_n: v.n });
+    btn.disabled = true;
+    purgeAll(out);
+    replace(out, loading("Computing the design grid…"));
+    const body = { recording_id: Number(recSel.value), channel: chSel.value || null, stiffness_min_n_per_m: v.kmin, stiffness_max_n_per_m: v.kmax, damping_min_ns_per_m: v.cmin, damping_max_ns_per_m: v.cmax, n_stiffness: v.n, n_damping: v.n };
+    try {
+      const [ans, heat, tornado] = await Promise.all([
+        api.post("/api/isolators/design", body),
+        api.post("/api/isolators/design", body, { query: { format: "plotly", figure: "heatmap" } }),
+        api.post("/api/isolators/design", body, { query: { format: "plotly", figure: "tornado" } }),
+      ]);
+      const opt = ans.optimum;
+      replace(out,
+        h("div", { class: "kpis", id: "design-kpis" },
+          kpi("Bare-hand finger a_hw", fmt(ans.bare_weighted_rms_m_per_s2, "m/s^2")),
+          kpi("Best design: reduction", fmt(opt.reduction_percent, "%", 3), "design-best"),
+          kpi("Best design: k5", fmt(opt.stiffness_n_per_m, "N/m", 3)),
+          kpi("Best design: c5", fmt(opt.damping_ns_per_m, "N s/m", 3)),
+          kpi("Computed in", fmt(ans.elapsed_s, "s", 2))),
+        opt.on_boundary ? note("info", "The best design lies on the edge of the searched box: a softer or less damped isolator would do better still on this ride; in practice the grip force and the static deflection set the limit.") : null,
+        figureBlock(heat, { title: "Predicted Wh-weighted finger reduction over k5 × c5", filename: "havlab-design-heatmap", height: 460 }),
+        dataTable([
+          { key: "name", label: "Material" },
+          { key: "k", label: "k5", unit: "N/m", numeric: true, value: (r) => r.stiffness_n_per_m, render: (r) => num(r.stiffness_n_per_m) },
+          { key: "c", label: "c5", unit: "N s/m", numeric: true, value: (r) => r.damping_ns_per_m, render: (r) => num(r.damping_ns_per_m) },
+          { key: "red", label: "Predicted Wh reduction", unit: "%", numeric: true, value: (r) => r.reduction_percent, render: (r) => num(r.reduction_percent, 3) },
+          { key: "origin", label: "Properties", value: (r) => r.properties_origin || "–" },
+        ], ans.materials, { id: "design-materials", filename: "havlab-design-materials", caption: "Catalogue materials with known stiffness and damping", emptyText: "No material has stiffness and damping yet." }),
+        figureBlock(tornado, { title: `Sensitivity to the hand-arm parameters (±${num(100 * ans.sensitivity.fraction, 3)} %)`, filename: "havlab-design-tornado", height: 420 }));
+    } catch (err) {
+      replace(out, errorBox(err, "The design exploration failed"));
+    } finally {
+      btn.disabled = false;
+    }
+  }
+  form.addEventListener("submit", (ev) => {
+    ev.preventDefault();
+    run();
+  });
+  if (ctx.params.d_rec) run();
+  return panel;
+}
+
+// ------------------------------------------------------------------------------------------------ report
+
+function reportPanel(ctx, recordings, byId) {
+  const panel = h("section", { class: "panel", "aria-labelledby": "report-title" });
+  const bare = recordings.filter((r) => !r.material_id);
+  const baseSel = select(recordingOptions([...bare, ...recordings.filter((r) => r.material_id)], byId), ctx.params.r_base || (bare[0] || recordings[0]).id, { id: "report-baseline" });
+  const list = h("div", { class: "choice-list", role: "group", "aria-label": "Rides in the report" });
+  const draw = () => replace(list, recordings.filter((r) => String(r.id) !== baseSel.value).map((r) => {
+    const id = `rep-${r.id}`;
+    return h("label", { for: id }, h("input", { type: "checkbox", id, value: String(r.id), checked: Boolean(r.material_id) }), h("span", { text: `${r.name} · ${materialLabel(r, byId)}` }));
+  }));
+  baseSel.addEventListener("change", draw);
+  draw();
+  const wSel = select([{ value: "none", label: "unweighted (as the paper)" }, { value: "wh", label: "Wh-weighted (ISO 5349-1)" }], ctx.params.r_w || "none", { id: "report-weighting" });
+  const msg = h("div", { "aria-live": "polite", id: "report-message" });
+  async function download(ext) {
+    replace(msg);
+    const ids = [...list.querySelectorAll("input:checked")].map((b) => Number(b.value));
+    if (!ids.length) {
+      replace(msg, note("error", "Tick at least one ride to compare with the baseline."));
+      return;
+    }
+    ctx.setParams({ r_base: baseSel.value, r_w: wSel.value });
+    replace(msg, loading(`Building the ${ext.toUpperCase()} report…`));
+    try {
+      const resp = await api.request("POST", `/api/reports/comparison.${ext}`, { json: { baseline_recording_id: Number(baseSel.value), recording_ids: ids, weighting: wSel.value }, raw: true });
+      const blob = await resp.blob();
+      downloadBlob(`havlab-comparison-${baseSel.value}.${ext}`, blob);
+      replace(msg, note("success", `Report downloaded (${ext.toUpperCase()}, ${num(blob.size / 1024, 3)} KB).`));
+    } catch (err) {
+      replace(msg, errorBox(err, "The report could not be built"));
+    }
+  }
+  const htmlBtn = h("button", { type: "button", class: "btn btn-primary", id: "report-html", text: "Download HTML report" });
+  const csvBtn = h("button", { type: "button", class: "btn", id: "report-csv", text: "Download CSV tables" });
+  htmlBtn.addEventListener("click", () => download("html"));
+  csvBtn.addEventListener("click", () => download("csv"));
+  append(panel, h("h2", { id: "report-title", text: "4 · Report" }),
+    h("p", { class: "muted", text: "A comparison (the paper's Table 3 for these rides, band transmissibility, interactive figures) as one HTML file that opens offline, or its tables as CSV." }),
+    h("div", { class: "form-grid" }, field("Baseline (bare handle)", baseSel), field("Table weighting", wSel)),
+    h("div", { class: "field" }, h("span", { class: "field-label", text: "Rides with isolators" }), list),
+    msg, h("div", { class: "form-actions" }, htmlBtn, csvBtn));
+  return panel;
+}
+
+// ------------------------------------------------------------------------------------------------ view
+
+async function render(root, ctx) {
+  append(root, h("div", { class: "view-head" }, h("div", { class: "view-head-text" }, h("h1", { text: "Model meets measurement" }),
+    h("p", { class: "lead", text: "Drive the 4-DOF and 5-DOF hand-arm models with a recorded ride, identify an isolator from two rides, and explore isolator designs for a ride's spectrum." }))));
+  const body = h("div", { class: "stack" }, loading("Loading recordings and materials…"));
+  append(root, body);
+  let recordings = [];
+  let materials = [];
+  try {
+    [recordings, materials] = await Promise.all([api.listAll("/api/recordings"), api.listAll("/api/materials")]);
+  } catch (err) {
+    replace(body, errorBox(err, "Recordings could not be loaded"));
+    return null;
+  }
+  if (!recordings.length) {
+    replace(body, empty("No recordings yet", "Upload a ride (or create the synthetic example set) to drive the models with it.", h("a", { class: "btn btn-primary", href: ctx.href("recordings"), text: "Go to Recordings" })));
+    return null;
+  }
+  const byId = new Map(materials.map((m) => [m.id, m]));
+  const refreshMaterials = async () => {
+    try {
+      materials = await api.listAll("/api/materials");
+    } catch {
+      /* keep the old list */
+    }
+  };
+  replace(body, predictPanel(ctx, recordings, materials, byId),
+    recordings.length >= 2 ? fitPanel(ctx, recordings, materials, byId, refreshMaterials) : note("info", "Fitting an isolator needs two rides: one on the bare handle, one with the isolator."),
+    designPanel(ctx, recordings, byId),
+    recordings.length >= 2 ? reportPanel(ctx, recordings, byId) : null);
+  return () => purgeAll(root);
+}
+
+registerView({ name: "isolators", title: "Model meets measurement", nav: true, order: 35, render });
