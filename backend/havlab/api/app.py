@@ -13,6 +13,7 @@ from fastapi import Depends, FastAPI
 from fastapi.middleware.cors import CORSMiddleware
 from fastapi.responses import FileResponse
 from fastapi.staticfiles import StaticFiles
+from starlette.routing import Match, Mount
 
 from havlab import __version__
 from havlab.api.deps import require_token
@@ -31,6 +32,18 @@ def plotly_js_path() -> Path:
     import plotly
 
     return Path(plotly.__file__).resolve().parent / "package_data" / "plotly.min.js"
+
+
+class FrontendMount(Mount):
+    """The dashboard at `/`, but never under /api: there an unknown path is the JSON 404 and a wrong method the
+    405 with the resource's own `Allow` header (a catch-all mount answered `405 Allow: GET, HEAD` for
+    `OPTIONS /api/examples`: found by schemathesis, tests/reliability)."""
+
+    def matches(self, scope: Any) -> tuple[Match, Any]:
+        path = str(scope.get("path", ""))
+        if path == API_PREFIX or path.startswith(API_PREFIX + "/"):
+            return Match.NONE, {}
+        return super().matches(scope)
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:
@@ -72,7 +85,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     frontend = Path(settings.frontend_dir)
     if frontend.is_dir():
-        app.mount("/", StaticFiles(directory=frontend, html=True), name="frontend")
+        app.router.routes.append(FrontendMount("/", app=StaticFiles(directory=frontend, html=True), name="frontend"))
     else:
         log.warning("frontend folder %s is missing: serving the API only", frontend)
 

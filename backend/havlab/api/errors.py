@@ -8,6 +8,7 @@ a locked SQLite database to 503 (retry), and anything else to a 500 that reveals
 from __future__ import annotations
 
 import logging
+import re
 from typing import Any
 
 from fastapi import FastAPI, Request
@@ -54,10 +55,30 @@ async def _validation_error(_request: Request, exc: Exception) -> JSONResponse:
     return JSONResponse(error_body(detail, errors), status_code=422)
 
 
-async def _http_error(_request: Request, exc: Exception) -> JSONResponse:
+def allowed_methods(request: Request) -> list[str]:
+    """Every method the OpenAPI schema documents for the request's path (plus HEAD with GET).
+
+    Starlette's 405 names only the first route whose path matched (`Allow: GET` for a path that also takes POST
+    and DELETE: found by schemathesis, tests/reliability), so the 405 handler asks the schema instead.
+    """
+    patterns = getattr(request.app.state, "allow_patterns", None)
+    if patterns is None:
+        patterns = []
+        for path, item in request.app.openapi().get("paths", {}).items():
+            rx = re.compile("^" + re.sub(r"\\{[^}/]+\\}", "[^/]+", re.escape(path)) + "$")
+            methods = [m.upper() for m in item if m in ("get", "post", "put", "patch", "delete")]
+            patterns.append((rx, methods + (["HEAD"] if "GET" in methods else [])))
+        request.app.state.allow_patterns = patterns
+    return sorted({m for rx, methods in patterns if rx.match(request.url.path) for m in methods})
+
+
+async def _http_error(request: Request, exc: Exception) -> JSONResponse:
     assert isinstance(exc, StarletteHTTPException)
     detail = exc.detail if isinstance(exc.detail, str) else str(exc.detail)
-    return JSONResponse(error_body(detail), status_code=exc.status_code, headers=getattr(exc, "headers", None))
+    headers = getattr(exc, "headers", None)
+    if exc.status_code == 405 and (allowed := allowed_methods(request)):
+        headers = {**(headers or {}), "Allow": ", ".join(allowed)}
+    return JSONResponse(error_body(detail), status_code=exc.status_code, headers=headers)
 
 
 async def _parameter_error(_request: Request, exc: Exception) -> JSONResponse:

@@ -43,6 +43,14 @@ class HealthPublic(BaseModel):
     schema_revision: str | None
 
 
+class BodyModel(BaseModel):
+    """Base of JSON request bodies: numbers must be JSON numbers (no `true` -> 1.0, no "2" -> 2.0) and finite
+    (Python's json module reads the non-JSON `NaN`/`Infinity`; `Infinity` mm was stored and read back as null:
+    found by tests/reliability)."""
+
+    model_config = ConfigDict(strict=True, allow_inf_nan=False)
+
+
 class OrmModel(BaseModel):
     """Base of Public schemas built from ORM rows."""
 
@@ -78,6 +86,7 @@ def add_common_error_responses(openapi: dict[str, Any], prefix: str = "/api") ->
     for name, schema in defs.items():
         openapi["components"]["schemas"].setdefault(name, schema)
     codes = {400: "Bad request (the body cannot be parsed)", 503: "Database busy, retry"}
+    json_error = {"application/json": {"schema": ref}}
     for path, item in openapi.get("paths", {}).items():
         if not path.startswith(prefix):
             continue
@@ -86,6 +95,11 @@ def add_common_error_responses(openapi: dict[str, Any], prefix: str = "/api") ->
                 continue
             wanted = [503] + ([400] if "requestBody" in op else [])
             for code in wanted:
-                op.setdefault("responses", {}).setdefault(str(code), {
-                    "description": codes[code], "content": {"application/json": {"schema": ref}}})
+                responses = op.setdefault("responses", {})
+                responses.setdefault(str(code), {"description": codes[code], "content": json_error})
+            for code, response in op.get("responses", {}).items():
+                # FastAPI files `responses=` models under the route's media type (text/html, text/csv,
+                # octet-stream); errors are always JSON
+                if str(code)[0] in "45" and "application/json" not in response.get("content", {"application/json": 0}):
+                    response["content"] = json_error
     return openapi

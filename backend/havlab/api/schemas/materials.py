@@ -5,15 +5,15 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, Field, StringConstraints
+from pydantic import Field, StringConstraints
 
-from havlab.api.schemas.common import OrmModel
+from havlab.api.schemas.common import BodyModel, OrmModel
 
 Name = Annotated[str, StringConstraints(strip_whitespace=True, min_length=1, max_length=200)]
 Origin = Literal["entered", "paper", "fitted"]
 
 
-class MaterialCreate(BaseModel):
+class MaterialCreate(BodyModel):
     name: Name
     thickness_mm: float | None = Field(default=None, gt=0, description="thickness [mm]")
     mass_kg: float | None = Field(default=None, gt=0, description="isolator mass m5 [kg]")
@@ -25,7 +25,7 @@ class MaterialCreate(BaseModel):
     notes: str = Field(default="", max_length=10_000)
 
 
-class MaterialUpdate(BaseModel):
+class MaterialUpdate(BodyModel):
     name: Name | None = None
     thickness_mm: float | None = Field(default=None, gt=0)
     mass_kg: float | None = Field(default=None, gt=0)

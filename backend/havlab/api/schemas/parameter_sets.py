@@ -5,15 +5,15 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, Field, StringConstraints
+from pydantic import Field, StringConstraints
 
-from havlab.api.schemas.common import OrmModel
+from havlab.api.schemas.common import BodyModel, OrmModel
 
 Name = Annotated[str, StringConstraints(strip_whitespace=True, min_length=1, max_length=200)]
 Kind = Literal["4dof", "5dof", "custom"]
 
 
-class ParameterSetCreate(BaseModel):
+class ParameterSetCreate(BodyModel):
     """Index 0 = segment 1 (next to the shoulder); the handle acts on the last segment."""
 
     name: Name
@@ -26,7 +26,7 @@ class ParameterSetCreate(BaseModel):
     notes: str = Field(default="", max_length=10_000)
 
 
-class ParameterSetUpdate(BaseModel):
+class ParameterSetUpdate(BodyModel):
     name: Name | None = None
     kind: Kind | None = None
     segment_names: list[str] | None = None

@@ -49,7 +49,7 @@ class RecordingUploadForm(BaseModel):
 class RecordingUpdate(BaseModel):
     """PATCH body: only the fields sent change; `material_id: null` = bare handle."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)  # as BodyModel
 
     name: Name | None = None
     material_id: int | None = Field(default=None, ge=1, le=MAX_ID)
