@@ -157,14 +157,14 @@ def measure(impl: str, minutes: float, repeats: int) -> dict:
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--smoke", action="store_true", help="tiny sizes, one repeat (CI)")
     ap.add_argument("--minutes", type=float, default=10.0)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--scaling", default="1,2,4,8,16", help="durations [min] for the scaling run ('' to skip)")
     ap.add_argument("--child", choices=["havlab", "reference"], help=argparse.SUPPRESS)
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
     if args.child:
         child(args.child, args.minutes, args.repeats)
         return 0
@@ -186,6 +186,9 @@ def main() -> int:
     diffs = {k: float(np.max(np.abs(np.subtract(a[k], b[k])) / np.abs(b[k]))) for k in
              ("a_hv", "rms", "weighted_rms", "mtvv", "psd_sum", "amp_max", "band_wh")}  # fmt: skip
     print("agreement (max relative difference): " + ", ".join(f"{k} {v:.1e}" for k, v in diffs.items()))
+    agree = max(diffs.values()) < 1e-3  # same figures as the reference (bands: fractional edge lines, ~1e-5)
+    if not agree:
+        print("RESULTS DIFFER from the reference")
     ok = ratio <= 1.2 and ours["peak_above_samples_mb"] <= 300
     if args.scaling:
         print("\nscaling (HAVlab, 1 run each)")
@@ -199,7 +202,7 @@ def main() -> int:
         print(f"CPU time per minute varies by {spread:.2f}x over the range (linear scaling -> ~1; CPU time is used "
               "because wall time on a shared machine follows the other load)")
     print("\nresult:", "targets met" if ok else "TARGET MISSED")
-    return 0 if (ok or args.smoke) else 1
+    return 0 if agree and (ok or args.smoke) else 1
 
 
 if __name__ == "__main__":
