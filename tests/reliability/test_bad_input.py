@@ -171,6 +171,25 @@ def test_out_of_range_material_is_rejected(stocked: Service, body: dict[str, obj
     _assert_nothing_changed(stocked, before)
 
 
+@pytest.mark.parametrize(("path", "body", "words"), [
+    ("/api/materials", '{"name": "inf", "thickness_mm": Infinity}', ("thickness_mm", "finite")),
+    ("/api/materials", '{"name": "nan", "mass_kg": NaN}', ("mass_kg", "finite")),
+    ("/api/materials", '{"name": "bool", "thickness_mm": true}', ("thickness_mm", "valid number")),
+    ("/api/materials", '{"name": "text", "thickness_mm": "2"}', ("thickness_mm", "valid number")),
+    ("/api/parameter-sets", '{"name": "p", "segment_names": ["a"], "masses_kg": [-Infinity], '
+     '"damping_ns_per_m": [1], "stiffness_n_per_m": [1]}', ("masses_kg", "finite")),
+    ("/api/materials", '{"name": "cut", "thickness_mm": 2', ("json",)),
+])
+def test_non_json_numbers_are_rejected(stocked: Service, path: str, body: str, words: tuple[str, ...]) -> None:
+    """Python's json reads NaN/Infinity (not JSON) and pydantic would turn true or "2" into a number: all 422."""
+    before = stocked.snapshot()
+    r = stocked.client.post(path, content=body, headers={"Content-Type": "application/json"})
+    assert r.status_code == 422, r.text
+    for word in words:
+        assert word in r.json()["detail"].lower()
+    _assert_nothing_changed(stocked, before)
+
+
 def test_out_of_range_parameter_set_is_rejected(stocked: Service) -> None:
     before = stocked.snapshot()
     body = {"name": "bad", "kind": "custom", "segment_names": ["a", "b"], "masses_kg": [1.0, -2.0],
