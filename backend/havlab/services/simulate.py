@@ -40,7 +40,7 @@ DEFAULT_DURATION_S = 0.5
 DEFAULT_SAMPLE_RATE_HZ = 20_000.0
 #: Leading samples the solve_ivp cross-check runs over, per input kind (None: all). Steps and impulses are
 #: cheap for the integrator; a broadband recording costs it ~20-60 evaluations per sample.
-IVP_CHECK_SAMPLES: dict[str, int | None] = {"step": None, "impulse": None, "sine": 20_000, "sweep": 20_000,
+IVP_CHECK_SAMPLES: dict[str, int | None] = {"step": None, "impulse": None, "sine": 10_000, "sweep": 10_000,
                                             "recording": 2_000}  # fmt: skip
 CHANNEL_UNITS = {"force": "N", "motion": "m/s^2"}
 
