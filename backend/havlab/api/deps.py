@@ -44,6 +44,20 @@ DatabaseDep = Annotated[Database, Depends(get_database)]
 SessionDep = Annotated[Session, Depends(get_session)]
 
 
+def get_read_session(request: Request) -> Iterator[Session]:
+    db: Database = request.app.state.database
+    session = db.session()
+    try:
+        yield session
+    finally:
+        session.close()
+
+
+#: A read session whatever the method: for POSTs that only compute (comparisons, simulations), so a long
+#: computation never holds SQLite's write lock; a cache write inside goes through `store.db.begin_write`.
+ReadSessionDep = Annotated[Session, Depends(get_read_session)]
+
+
 def get_recording(session: SessionDep, recording_id: Annotated[int, Path(ge=1, le=MAX_ID)]) -> RecordingRow:
     from havlab.services import recordings
 

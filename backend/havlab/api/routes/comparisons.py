@@ -7,7 +7,7 @@ from typing import Annotated, Literal
 from fastapi import APIRouter, Query
 from fastapi.responses import JSONResponse
 
-from havlab.api.deps import SessionDep
+from havlab.api.deps import ReadSessionDep
 from havlab.api.schemas.analysis import PlotlyFigure
 from havlab.api.schemas.common import error_responses
 from havlab.api.schemas.comparisons import ComparisonCreate, ComparisonPublic
@@ -19,7 +19,7 @@ router = APIRouter(tags=["comparisons"], responses=error_responses(401, 422))
 
 @router.post("/comparisons", response_model=ComparisonPublic | PlotlyFigure, responses=error_responses(404))
 def create_comparison(
-    session: SessionDep,
+    session: ReadSessionDep,
     body: ComparisonCreate,
     format: Annotated[Literal["json", "plotly"], Query(description='"plotly": a Plotly figure')] = "json",
 ) -> ComparisonPublic | JSONResponse:
