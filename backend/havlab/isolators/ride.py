@@ -171,7 +171,7 @@ def _frequency_path(params: ParameterSet, x: np.ndarray, fs: float, weighted: bo
     g, n_neg = _kernels(params, fs, kernel_length(params, fs=fs), weighted)
     n_g = g.shape[1]
     n = x.size
-    block = max(int(block), n_g)
+    block = max(min(int(block), n), n_g)  # a short ride is one block of its own length
     n_fft = sp_fft.next_fast_len(block + n_g - 1, real=True)
     gk = sp_fft.rfft(g, n=n_fft, axis=-1)
     pending = np.zeros((g.shape[0], n_g - 1))  # contributions to c[s : s + n_g - 1] from earlier blocks
