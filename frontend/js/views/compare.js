@@ -108,8 +108,9 @@ async function render(root, ctx) {
   const msg = h("div", { "aria-live": "polite" });
   const form = h("form", { novalidate: true, class: "compare-form" },
     h("div", { class: "compare-pick" },
-      h("div", {}, field("Baseline (bare handle)", baseSelect), wGroup, msg, h("div", { class: "form-actions" }, runBtn)),
-      h("div", { class: "field" }, h("span", { class: "field-label", text: "Rides with isolators (same conditions)" }), list)));
+      h("div", {}, field("Baseline (bare handle)", baseSelect), wGroup),
+      h("div", { class: "field" }, h("span", { class: "field-label", text: "Rides with isolators (same conditions)" }), list)),
+    msg, h("div", { class: "form-actions" }, runBtn));
   replace(pickPanel, h("h2", { text: "Rides" }), form);
 
   async function run() {
