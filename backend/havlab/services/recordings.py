@@ -127,12 +127,12 @@ def create_recording(
         session.flush()
         for i, ch in enumerate(rec.channels):
             x = np.asarray(ch.samples)
-            finite = x[np.isfinite(x)]
+            lo, hi = float(np.fmin.reduce(x)), float(np.fmax.reduce(x))  # NaN-ignoring, no copy of the samples
             session.add(ChannelRow(
                 recording_id=row.id, index=i, name=ch.name[:MAX_NAME], unit=ch.unit, axis=ch.axis or meta.get("axis"),
                 sensitivity_mv_per_m_per_s2=sensitivity if ch.unit == ACCELERATION_UNIT else None,
-                min_value=float(finite.min()) if finite.size else None,
-                max_value=float(finite.max()) if finite.size else None,
+                min_value=lo if math.isfinite(lo) else None,
+                max_value=hi if math.isfinite(hi) else None,
                 properties={str(k): str(v) for k, v in ch.properties.items()},
             ))
         session.flush()
