@@ -228,8 +228,10 @@ def window(
 ) -> SampleWindow:
     """The samples with start_s <= t <= end_s, decimated to at most `max_points` (>= 4) points."""
     fs = float(sample_rate_hz)
-    a = min(max(math.ceil(start_s * fs - 1e-9), 0), n_samples)
-    b = min(max(math.floor(end_s * fs + 1e-9) + 1, a), n_samples)
+    # clamp the times before rounding: start_s/end_s up to 1e308 s are valid input, but floor(inf) is not an
+    # integer (OverflowError, a 500 found by schemathesis in tests/reliability)
+    a = min(max(math.ceil(min(start_s * fs, n_samples) - 1e-9), 0), n_samples)
+    b = min(max(math.floor(min(end_s * fs, n_samples) + 1e-9) + 1, a), n_samples)
     n = b - a
     if n <= max_points:
         x = _read_values(session, recording_id, channel_index, 0, a, b, DTYPE)

@@ -6,13 +6,13 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, Field
 
-from havlab.api.schemas.common import MAX_ID
+from havlab.api.schemas.common import MAX_ID, BodyModel
 
 #: A recording id (larger ones cannot exist and would overflow the database driver).
 RecordingId = Annotated[int, Field(ge=1, le=MAX_ID)]
 
 
-class ComparisonCreate(BaseModel):
+class ComparisonCreate(BodyModel):
     """A baseline (bare handle) and the recordings with isolators to compare with it."""
 
     baseline_recording_id: RecordingId

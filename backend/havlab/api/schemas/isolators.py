@@ -6,7 +6,7 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, Field, model_validator
 
-from havlab.api.schemas.common import MAX_ID
+from havlab.api.schemas.common import MAX_ID, BodyModel
 
 Id = Annotated[int, Field(ge=1, le=MAX_ID)]
 Channel = Annotated[str | None, Field(default=None, max_length=300,
@@ -14,12 +14,12 @@ Channel = Annotated[str | None, Field(default=None, max_length=300,
 HandPreset = Literal["paper-4dof", "paper-5dof-isolator"]
 
 
-class _Hand(BaseModel):
+class _Hand(BodyModel):
     hand_parameter_set_id: Id | None = Field(default=None, description="stored hand chain; default the preset")
     hand_preset: HandPreset | None = Field(default=None, description='hand preset (default "paper-4dof")')
 
 
-class IsolatorValues(BaseModel):
+class IsolatorValues(BodyModel):
     """An isolator given by value (paper Table 1 row 5)."""
 
     mass_kg: float | None = Field(default=None, gt=0, allow_inf_nan=False,

@@ -10,7 +10,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, Field, StringConstraints, model_validator
 
-from havlab.api.schemas.common import MAX_ID
+from havlab.api.schemas.common import MAX_ID, BodyModel
 from havlab.biodynamics import MAX_DOF
 
 Name = Annotated[str, StringConstraints(strip_whitespace=True, min_length=1, max_length=200)]
@@ -18,7 +18,7 @@ Finite = Annotated[float, Field(allow_inf_nan=False)]
 Excitation = Literal["force", "motion"]
 
 
-class InlineParameterSet(BaseModel):
+class InlineParameterSet(BodyModel):
     """A chain given by value: index 0 = segment 1 (next to the shoulder), the handle acts on the last one."""
 
     name: Name = "inline"
@@ -28,7 +28,7 @@ class InlineParameterSet(BaseModel):
     stiffness_n_per_m: list[float] = Field(max_length=MAX_DOF, description="stiffness [N/m], > 0")
 
 
-class ParameterSetRef(BaseModel):
+class ParameterSetRef(BodyModel):
     """Exactly one of: a stored parameter set `id`, a `preset` name, or inline `values`."""
 
     id: int | None = Field(default=None, ge=1, le=MAX_ID)
@@ -45,7 +45,7 @@ class ParameterSetRef(BaseModel):
         return self
 
 
-class IsolatorSpec(BaseModel):
+class IsolatorSpec(BodyModel):
     """An isolator segment: a stored material's dynamic properties (`material_id`) or the three values."""
 
     material_id: int | None = Field(default=None, ge=1, le=MAX_ID)
@@ -63,7 +63,7 @@ class IsolatorSpec(BaseModel):
         return self
 
 
-class InputSpec(BaseModel):
+class InputSpec(BodyModel):
     """The input: step, impulse, sine, logarithmic sweep, or a stored recording's channel.
 
     Units: force excitation [N] (impulse [N s]), motion excitation: handle acceleration [m/s^2] (impulse [m/s]);
@@ -93,7 +93,7 @@ class InputSpec(BaseModel):
         return self
 
 
-class TimeResponseRequest(BaseModel):
+class TimeResponseRequest(BodyModel):
     parameter_set: ParameterSetRef
     compare_with: list[ParameterSetRef] = Field(
         default_factory=list, max_length=3, description="more models under the same input (paper Fig. 7/8)"
@@ -175,13 +175,13 @@ class TimeResponsePublic(ModelTimeResponsePublic):
     comparisons: list[ModelTimeResponsePublic]
 
 
-class FrequencyGrid(BaseModel):
+class FrequencyGrid(BodyModel):
     start_hz: Finite = Field(default=1.0, gt=0, le=1e5)
     stop_hz: Finite = Field(default=2000.0, gt=0, le=1e5)
     n: int = Field(default=400, ge=1, le=5000, description="log-spaced frequencies")
 
 
-class FrequencyResponseRequest(BaseModel):
+class FrequencyResponseRequest(BodyModel):
     parameter_sets: list[ParameterSetRef] = Field(min_length=1, max_length=10)
     frequencies: FrequencyGrid = Field(default_factory=FrequencyGrid)
     frequencies_hz: list[Finite] | None = Field(
@@ -228,7 +228,7 @@ class FrequencyResponsePublic(BaseModel):
     insertion_ratios: list[InsertionRatioPublic]
 
 
-class ModesRequest(BaseModel):
+class ModesRequest(BodyModel):
     parameter_set: ParameterSetRef
     excitation: Excitation = Field(default="force", description="force: handle free; motion: handle held")
 
