@@ -10,8 +10,9 @@ from urllib.parse import quote
 from fastapi import APIRouter, Query, Request, Response, status
 from fastapi.concurrency import run_in_threadpool
 from fastapi.exceptions import RequestValidationError
-from fastapi.responses import JSONResponse, StreamingResponse
+from fastapi.responses import StreamingResponse
 from pydantic import ValidationError
+from pydantic_core import to_json
 
 from havlab.api.deps import DatabaseDep, RecordingDep, SessionDep, SettingsDep
 from havlab.api.schemas.common import MAX_ID, MAX_LIMIT, Page, error_responses
@@ -134,7 +135,7 @@ def get_samples(
     start_s: Annotated[float | None, Query(ge=0, allow_inf_nan=False, description="window start [s]")] = None,
     end_s: Annotated[float | None, Query(ge=0, allow_inf_nan=False, description="window end [s]")] = None,
     max_points: Annotated[int, Query(ge=4, le=MAX_POINTS, description="most points returned")] = 4000,
-) -> JSONResponse:
+) -> Response:
     """Samples of one channel between start_s and end_s: every sample when they are at most max_points, else
     MinMaxLTTB (windows up to 2^18 samples) or per-bucket min and max from the stored pyramid."""
     w = svc.samples_window(session, recording, channel=channel, start_s=start_s, end_s=end_s, max_points=max_points)
@@ -157,4 +158,5 @@ def get_samples(
         "times_s": r.times_s.tolist(),
         "values": [v if math.isfinite(v) else None for v in values.tolist()],
     }
-    return JSONResponse(body)
+    # pydantic-core's (Rust) encoder: ~10x faster than json.dumps on the 2 x 4000 floats (bench_samples, issue 7)
+    return Response(to_json(body), media_type="application/json")
