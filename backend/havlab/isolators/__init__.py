@@ -7,7 +7,8 @@ Ride prediction (ride.py)
     outermost mass moves with the handle (handle-motion excitation). compare_ride(bare, isolated) ->
     RideComparison (SegmentReduction per hand segment, reductions in %). ride_spectrum(accel, fs=) -> RideSpectrum
     (binned one-FFT power, sums to the mean square); spectral_mean_squares(params, spectrum);
-    transmissibility_with_dc(params, f); kernel_length(params, fs=). RideError.
+    transmissibility_with_dc(params, f); kernel_length(params, fs=); check_paths(params, accel, fs=) ->
+    PathCheck (frequency vs time path: max difference, relative to peak, RMS). RideError.
 Isolator identification (fit.py)
     fit_isolator(bare_accel, isolator_accel, fs=, fs_isolator=None, hand=PAPER_4DOF, band_range_hz=(6.3, 1250),
     noise_floor_db=-50) -> IsolatorFit (stiffness_n_per_m, damping_ns_per_m, their 1-sigma uncertainties,
@@ -37,12 +38,14 @@ from havlab.isolators.design import (
 from havlab.isolators.fit import FitError, IsolatorFit, fit_isolator, fit_isolator_spectra, isolated_transmissibility
 from havlab.isolators.ride import (
     METHODS,
+    PathCheck,
     RideComparison,
     RideError,
     RidePrediction,
     RideSpectrum,
     SegmentReduction,
     SegmentRide,
+    check_paths,
     compare_ride,
     kernel_length,
     predict_ride,
@@ -59,6 +62,7 @@ __all__ = [
     "DesignSpectrum",
     "FitError",
     "IsolatorFit",
+    "PathCheck",
     "RideComparison",
     "RideError",
     "RidePrediction",
@@ -67,6 +71,7 @@ __all__ = [
     "SegmentRide",
     "Sensitivity",
     "SensitivityBar",
+    "check_paths",
     "compare_ride",
     "design_grid",
     "design_spectrum",

@@ -365,6 +365,37 @@ def predict_ride(
 
 
 @dataclass(frozen=True)
+class PathCheck:
+    """Frequency (convolution) path against the time (state-space) path on one signal.
+
+    max_difference_m_per_s2: largest |a_freq - a_time| over all segments and samples; relative_to_peak: that
+    divided by the largest |a_time|; rms_relative: largest |RMS_freq / RMS_time - 1| over the segments.
+    """
+
+    n_samples: int
+    max_difference_m_per_s2: float
+    relative_to_peak: float
+    rms_relative: float
+
+
+def check_paths(params: ParameterSet, handle_accel: np.ndarray, *, fs: float, remove_dc: bool = True) -> PathCheck:
+    """Run both independent paths on `handle_accel` [m/s^2] and report how far apart they are (module doc: the
+    difference is the time path's first-order hold, about (pi f / fs)^2 / 3 at frequency f)."""
+    a = predict_ride(params, handle_accel, fs=fs, keep_signals=True, remove_dc=remove_dc).acceleration_m_per_s2
+    b = predict_ride(params, handle_accel, fs=fs, method="time", keep_signals=True,
+                     remove_dc=remove_dc).acceleration_m_per_s2
+    assert a is not None and b is not None
+    diff = float(np.max(np.abs(a - b)))
+    peak = float(np.max(np.abs(b)))
+    rms_a = np.sqrt(np.mean(a * a, axis=1))
+    rms_b = np.sqrt(np.mean(b * b, axis=1))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rel = np.where(rms_b > 0, np.abs(rms_a / np.where(rms_b > 0, rms_b, 1.0) - 1.0), 0.0)
+    return PathCheck(n_samples=int(a.shape[1]), max_difference_m_per_s2=diff,
+                     relative_to_peak=diff / peak if peak > 0 else 0.0, rms_relative=float(np.max(rel)))
+
+
+@dataclass(frozen=True)
 class SegmentReduction:
     """One hand segment, bare hand against hand + isolator under the same handle motion (reductions in %)."""
 

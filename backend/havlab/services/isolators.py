@@ -10,6 +10,7 @@ import time
 from typing import Any
 
 import numpy as np
+from scipy.signal.windows import tukey
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
@@ -18,6 +19,7 @@ from havlab.isolators import (
     DesignError,
     FitError,
     RideError,
+    check_paths,
     compare_ride,
     design_grid,
     design_spectrum,
@@ -33,7 +35,7 @@ from havlab.services.materials import get_material
 from havlab.services.parameter_sets import get_parameter_set, to_parameter_set
 from havlab.services.recordings import find_channel, get_recording
 from havlab.signals.analysis import ACCELERATION_UNIT
-from havlab.store import samples
+from havlab.store import cache, samples
 from havlab.store.tables import ChannelRow, Material, RecordingRow
 
 DEFAULT_HAND_PRESET = "paper-4dof"
@@ -43,6 +45,8 @@ TIME_PATH_MAX_SAMPLES = 1 << 19
 PREVIEW_S = 1.0
 PREVIEW_MAX_POINTS = 2000
 MIN_SAMPLES = 64
+#: Samples of the frequency-vs-time path check reported with each prediction (the start of the ride).
+CHECK_MAX_SAMPLES = 1 << 15
 
 
 def _num(v: float | None) -> float | None:
@@ -108,6 +112,14 @@ def _load(session: Session, row: RecordingRow, ch: ChannelRow) -> np.ndarray:
     return samples.load_channel(session, row.id, ch.index, dtype=np.float32)
 
 
+def _key(kind: str, row: RecordingRow, ch: ChannelRow, hand: ParameterSet, **inputs: Any) -> str:
+    """Cache key: the recording's content (hash, channel, its stored range), the hand chain's values, the inputs."""
+    content = [row.id, row.sha256, row.n_samples, row.sample_rate_hz, ch.index, ch.name, ch.unit, ch.min_value,
+               ch.max_value]  # fmt: skip
+    chain = [hand.name, list(hand.masses_kg), list(hand.damping_ns_per_m), list(hand.stiffness_n_per_m)]
+    return cache.make_key(kind, recording=content, hand=chain, **inputs)
+
+
 # ---------------------------------------------------------------------------------------------- predict
 
 
@@ -146,6 +158,12 @@ def predict(
                                 f"samples); this one has {row.n_samples}: use 'frequency' or 'spectral'",
                                 loc=["body", "method"])  # fmt: skip
     fs = row.sample_rate_hz
+    key = _key("isolator-predict", row, ch, hand, method=method, preview_s=preview_s,
+               isolator=None if iso is None else [iso["name"], iso["material_id"], iso["mass_kg"],
+                                                  iso["stiffness_n_per_m"], iso["damping_ns_per_m"]])  # fmt: skip
+    hit = cache.get(session, key)
+    if hit is not None:
+        return hit
     x = _load(session, row, ch)
     t0 = time.perf_counter()
     try:
@@ -154,6 +172,10 @@ def predict(
         n_prev = min(x.size, max(MIN_SAMPLES, int(preview_s * fs)))
         prev_bare = predict_ride(hand, x[:n_prev], fs=fs, keep_signals=True)
         prev_iso = predict_ride(_with_isolator(hand, iso), x[:n_prev], fs=fs, keep_signals=True) if iso else None
+        n_check = min(x.size, CHECK_MAX_SAMPLES)
+        seg = x[:n_check].astype(float)
+        seg = (seg - seg.mean()) * tukey(n_check, 0.1)  # faded in and out: the check compares the solvers
+        check = check_paths(_with_isolator(hand, iso) if iso else hand, seg, fs=fs, remove_dc=False)
     except RideError as e:
         raise InvalidInputError(str(e), loc=["body", "recording_id"]) from None
     elapsed = time.perf_counter() - t0
@@ -185,7 +207,7 @@ def predict(
         "isolated_m_per_s2": None if prev_iso is None else {
             hand.segment_names[i]: _list(prev_iso.acceleration_m_per_s2[i, ::step]) for i in range(nh)},
     }
-    return {
+    out = {
         "recording_id": row.id,
         "recording_name": row.name,
         "channel": ch.name,
@@ -200,8 +222,19 @@ def predict(
         "handle_weighted_rms_m_per_s2": _num(bare.handle_weighted_rms_m_per_s2),
         "segments": segments,
         "preview": preview,
+        "solver_check": {
+            "n_samples": check.n_samples,
+            "duration_s": check.n_samples / fs,
+            "max_difference_m_per_s2": _num(check.max_difference_m_per_s2),
+            "relative_to_peak": _num(check.relative_to_peak),
+            "rms_relative": _num(check.rms_relative),
+            "description": "frequency-domain convolution against bio's exact state-space discretisation (first-"
+                           "order hold) on the start of the ride, faded in and out",
+        },
         "elapsed_s": elapsed,
     }
+    cache.put(session, key, out, kind="isolator-predict", recording_id=row.id)
+    return out
 
 
 # ---------------------------------------------------------------------------------------------- fit
@@ -343,6 +376,16 @@ def design(
     if (design_stiffness_n_per_m is None) != (design_damping_ns_per_m is None):
         raise InvalidInputError("give both design_stiffness_n_per_m and design_damping_ns_per_m, or neither",
                                 loc=["body", "design_damping_ns_per_m"])  # fmt: skip
+    catalogue = [m for m in session.scalars(select(Material).order_by(Material.name))
+                 if m.stiffness_n_per_m is not None and m.damping_ns_per_m is not None]  # fmt: skip
+    key = _key("isolator-design", row, ch, hand, k=list(stiffness_range_n_per_m), c=list(damping_range_ns_per_m),
+               n=[n_stiffness, n_damping], fraction=sensitivity_fraction,
+               design=[design_stiffness_n_per_m, design_damping_ns_per_m],
+               materials=[[m.id, m.name, m.stiffness_n_per_m, m.damping_ns_per_m, m.properties_origin]
+                          for m in catalogue])  # fmt: skip
+    hit = cache.get(session, key)
+    if hit is not None:
+        return hit
     t0 = time.perf_counter()
     try:
         spec = design_spectrum(ride_spectrum(_load(session, row, ch), fs=row.sample_rate_hz))
@@ -355,9 +398,7 @@ def design(
     except (RideError, DesignError) as e:
         raise InvalidInputError(str(e), loc=["body"]) from None
     materials = []
-    for m in session.scalars(select(Material).order_by(Material.name)):
-        if m.stiffness_n_per_m is None or m.damping_ns_per_m is None:
-            continue
+    for m in catalogue:
         red = float(weighted_reduction_percent(hand, m.stiffness_n_per_m, m.damping_ns_per_m, spec))
         in_range = (stiffness_range_n_per_m[0] <= m.stiffness_n_per_m <= stiffness_range_n_per_m[1]
                     and damping_range_ns_per_m[0] <= m.damping_ns_per_m <= damping_range_ns_per_m[1])  # fmt: skip
@@ -370,7 +411,7 @@ def design(
                 "reduction_percent": _num(p.reduction_percent), "weighted_rms_m_per_s2": _num(p.weighted_rms_m_per_s2),
                 "on_boundary": p.on_boundary}  # fmt: skip
 
-    return {
+    out = {
         "recording_id": row.id,
         "recording_name": row.name,
         "channel": ch.name,
@@ -394,4 +435,6 @@ def design(
         },
         "elapsed_s": time.perf_counter() - t0,
     }
+    cache.put(session, key, out, kind="isolator-design", recording_id=row.id)
+    return out
 

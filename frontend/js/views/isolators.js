@@ -80,7 +80,8 @@ function predictPanel(ctx, recordings, materials, byId) {
           kpi(`${fingers.name} RMS with isolator`, iso ? fmt(fingers.isolated_rms_m_per_s2, "m/s^2") : "no isolator"),
           kpi(`${fingers.name}: predicted reduction`, iso ? fmt(fingers.reduction_percent, "%", 3) : "–", "predict-reduction"),
           kpi(`${fingers.name}: Wh reduction`, iso ? fmt(fingers.weighted_reduction_percent, "%", 3) : "–"),
-          kpi("Solver", `${ans.method}, ${num(ans.elapsed_s, 2)} s`)),
+          kpi("Solver", `${ans.method}, ${fmt(ans.elapsed_s, "s", 2)}`),
+          kpi("Solver check: frequency vs time path", `${fmt(100 * ans.solver_check.relative_to_peak, "%", 2)} of peak, ${fmt(100 * ans.solver_check.rms_relative, "%", 2)} in RMS (first ${fmt(ans.solver_check.duration_s, "s", 3)})`, "predict-check")),
         dataTable([
           { key: "name", label: "Segment" },
           { key: "bare", label: "RMS, bare hand", unit: "m/s^2", numeric: true, value: (r) => r.bare_rms_m_per_s2, render: (r) => num(r.bare_rms_m_per_s2) },

@@ -66,6 +66,17 @@ class PredictPreview(BaseModel):
     isolated_m_per_s2: dict[str, list[float | None]] | None
 
 
+class SolverCheck(BaseModel):
+    """The two independent solvers on the start of the ride (faded in and out)."""
+
+    n_samples: int
+    duration_s: float
+    max_difference_m_per_s2: float | None
+    relative_to_peak: float | None = Field(description="max |a_frequency - a_time| / max |a_time|")
+    rms_relative: float | None = Field(description="largest |RMS_frequency / RMS_time - 1| over the segments")
+    description: str
+
+
 class PredictPublic(BaseModel):
     """Predicted RMS [m/s^2] per segment, bare and with the isolator, and the reductions [%]."""
 
@@ -82,6 +93,7 @@ class PredictPublic(BaseModel):
     handle_weighted_rms_m_per_s2: float | None
     segments: list[PredictSegment]
     preview: PredictPreview
+    solver_check: SolverCheck
     elapsed_s: float
 
 
