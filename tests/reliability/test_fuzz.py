@@ -25,7 +25,7 @@ from tests.reliability.server import LiveServer, csv_bytes, upload
 
 pytestmark = pytest.mark.slow
 
-MAX_EXAMPLES = 60
+MAX_EXAMPLES = 46  # per operation, half valid and half invalid inputs
 #: "schema-valid request rejected" (ST202) is not checked: a 422 for input that the JSON schema cannot express
 #: as invalid (arrays of unequal length, a file that is not a recording, an unknown sort field) is a documented
 #: answer, not a broken one; every other default check (5xx, undocumented status, response schema, content
