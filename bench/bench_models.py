@@ -14,6 +14,7 @@ Usage: python bench/bench_models.py [--smoke] [--repeat N]. --smoke runs tiny si
 from __future__ import annotations
 
 import argparse
+import os
 import platform
 import statistics
 import time
@@ -149,6 +150,9 @@ def main() -> None:
     print(f"bench_models: {platform.platform()}, Python {platform.python_version()}, numpy {np.__version__}, "
           f"python-control {control.__version__}, {time.strftime('%Y-%m-%d %H:%M:%S %Z')}"
           + ("  [SMOKE: tiny sizes]" if args.smoke else ""))
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"{os.cpu_count()} CPUs, load average {load:.1f} (timings scale with it; compare against the reference "
+          "column, measured in the same run)")
     print(f"{'HAVlab':50s} {'p50':>12s}{'':18s} | {'reference (same run)':46s} {'p50':>13s}")
     if args.smoke:
         bench_frf(50, repeat, check=True)
