@@ -15,6 +15,10 @@ if TYPE_CHECKING:
     from havlab.store.db import Database
 
 
+#: Seconds a uvicorn worker may take to answer the supervisor's liveness ping before it is killed and replaced.
+WORKER_PING_S = 60
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     """Add this module's sub-commands to the `havlab` parser."""
     p = sub.add_parser("serve", help="run the REST service and dashboard (uvicorn)")
@@ -70,8 +74,10 @@ def _serve(args: argparse.Namespace) -> int:
     remove_stale_uploads(settings.upload_tmp_dir, older_than_s=0)  # no worker runs yet: all are leftovers
     print(f"HAVlab on http://{args.host}:{args.port}/ (database {_masked(settings.database_url)}, "
           f"{args.workers} worker(s))", flush=True)
+    # timeout_worker_healthcheck: uvicorn's supervisor SIGKILLs (and respawns) a worker that does not answer its
+    # ping within this time; the default 5 s kills busy or starting workers on a loaded 2-core machine.
     uvicorn.run("havlab.api.app:create_app", factory=True, host=args.host, port=args.port, workers=args.workers,
-                log_level=args.log_level, timeout_graceful_shutdown=10)
+                log_level=args.log_level, timeout_graceful_shutdown=10, timeout_worker_healthcheck=WORKER_PING_S)
     return 0
 
 
