@@ -79,6 +79,7 @@ export function figureBlock(fig, opts = {}) {
       delete own.title;
     }
     const layout = withHouseLayout(own);
+    clampLogAxes(data, layout);
     layout.height = opts.height || 380;
     const p = plotly().react(plotDiv, data, layout, CONFIG);
     if (opts.onRelayout && !listening) {
@@ -98,6 +99,29 @@ export function figureBlock(fig, opts = {}) {
   const draw = () => block.update(fig);
   if (fig) requestAnimationFrame(draw);
   return block;
+}
+
+/**
+ * Log y-axes without an explicit range show at most 8 decades below the largest value, so numerical-noise values
+ * (1e-18 in an empty band) do not squash the meaningful part of a spectrum.
+ */
+export function clampLogAxes(data, layout) {
+  for (const key of Object.keys(layout)) {
+    if (!/^yaxis\d*$/.test(key) || layout[key].type !== "log" || layout[key].range) continue;
+    const ref = key === "yaxis" ? "y" : `y${key.slice(5)}`;
+    let max = 0;
+    let min = Infinity;
+    for (const t of data) {
+      if ((t.yaxis || "y") !== ref || !Array.isArray(t.y)) continue;
+      for (const v of t.y) {
+        if (typeof v === "number" && v > 0) {
+          if (v > max) max = v;
+          if (v < min) min = v;
+        }
+      }
+    }
+    if (max > 0 && min < max * 1e-8) layout[key] = { ...layout[key], range: [Math.log10(max) - 8, Math.log10(max) + 0.3] };
+  }
 }
 
 /** A simple line figure from series [{x, y, name}], with axis titles carrying units. */

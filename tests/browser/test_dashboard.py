@@ -86,6 +86,14 @@ def test_recording_page_metrics_and_zoom(page: Any, api_call: Any, screenshot: A
     page.fill("#exposure-hours", "2")
     expect(page.locator("#exposure-kpis")).to_contain_text("A(8) for 2 h")
     assert "hours=2" in page.url
+    # choices live in the URL: a reload (or a shared link) reopens the same view
+    page.locator("label.radio", has_text="PSD").click()
+    page.locator("label.radio", has_text="none").click()
+    expect(page.locator("#spec-title ~ div figcaption")).to_have_text("PSD spectrum, unweighted")
+    assert "kind=psd" in page.url and "w=none" in page.url
+    page.reload()
+    expect(page.locator("#spec-title ~ div figcaption")).to_have_text("PSD spectrum, unweighted")
+    expect(page.locator("#exposure-kpis")).to_contain_text("A(8) for 2 h")
     screenshot(page, "02-recording-synthetic")
     _no_problems(page)
 
@@ -240,4 +248,41 @@ def test_removing_the_examples_returns_to_first_run(page: Any, api_call: Any) ->
     expect(page.locator(".banner-synthetic")).to_have_count(0)
     left = api_call("GET", "/api/recordings")["items"]
     assert left and not any(r["is_synthetic"] for r in left)  # the uploaded LVM stays
+    _no_problems(page)
+
+
+def test_drag_and_drop_upload_with_script_payloads(page: Any, api_call: Any, screenshot: Any) -> None:
+    """A file dropped on the drop zone uploads; a script payload as channel name, recording name and notes shows
+    as text on the list and the recording page and runs nothing."""
+    fs, n = 1024.0, 2048
+    t = np.arange(n) / fs
+    rows = "\n".join(f"{ti:.9f},{np.sin(2 * np.pi * 40 * ti):.6f}" for ti in t)
+    csv = f"time [s],{XSS} [m/s^2]\n{rows}\n"
+    page.goto("/#/recordings")
+    expect = _expect()
+    page.wait_for_selector("#dropzone")
+    page.evaluate(
+        """(text) => { const dt = new DataTransfer();
+             dt.items.add(new File([text], "dropped.csv", {type: "text/csv"}));
+             const zone = document.getElementById("dropzone");
+             zone.dispatchEvent(new DragEvent("dragenter", {dataTransfer: dt, bubbles: true, cancelable: true}));
+             zone.dispatchEvent(new DragEvent("drop", {dataTransfer: dt, bubbles: true, cancelable: true})); }""",
+        csv,
+    )
+    expect(page.locator(".file-chosen")).to_contain_text("dropped.csv")
+    page.fill("input[name=name]", f"ride {XSS}")
+    page.fill("textarea[name=notes]", "<b onmouseover=alert(2)>bold?</b>")
+    page.click("#upload-submit")
+    ok = page.locator(".alert-success")
+    expect(ok).to_contain_text(f"Stored “ride {XSS}”: 1 channel(s), 1,024 Hz")
+    expect(page.locator("tbody a", has_text=f"ride {XSS}")).to_be_visible()
+    ok.locator("a").click()
+    expect(page.locator("h1")).to_have_text(f"ride {XSS}")
+    expect(page.locator("#channel-select")).to_contain_text(XSS)
+    expect(page.locator(".meta-list")).to_contain_text("<b onmouseover=alert(2)>bold?</b>")
+    expect(page.locator("#metrics-table")).to_contain_text(XSS)
+    assert page.locator("img[src=x]").count() == 0
+    assert page.locator("#view b").count() == 0
+    screenshot(page, "07-recording-script-payloads")
+    assert not [p for p in page.problems if "dialog" in p], page.problems
     _no_problems(page)
