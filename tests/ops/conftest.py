@@ -136,3 +136,11 @@ def upload(client: httpx.Client, name: str, *, n: int = 4096, fs: float = 1024.0
     out = r.json()
     assert out["sha256"] == hashlib.sha256(body).hexdigest()
     return out
+
+
+@pytest.fixture
+def pg_database_optional(request: pytest.FixtureRequest) -> Callable[[], str] | None:
+    """pg_database when HAVLAB_TEST_POSTGRES_URL is set, else None (for tests that add PostgreSQL when present)."""
+    if not os.environ.get(PG_ENV):
+        return None
+    return request.getfixturevalue("pg_database")
