@@ -165,6 +165,23 @@ def test_model_parameter_validation_inline(page: Any) -> None:
     _no_problems(page)
 
 
+def test_edited_parameters_run_inline_and_save_as_a_new_set(page: Any, api_call: Any) -> None:
+    page.goto("/#/models?model=4dof&seg=upper%20arm")
+    expect = _expect()
+    expect(page.locator("#solver-table")).to_contain_text("4-DOF")
+    first = page.locator("#segment-metrics-table tbody tr").first.locator("td").nth(2).text_content()
+    page.locator(".param-table input").first.fill("2.8658")  # double the upper-arm mass
+    page.click("#run-models")
+    expect(page.locator("#segment-metrics-table tbody tr").first.locator("td").nth(2)).not_to_have_text(first)
+    page.fill("#save-name", "heavier upper arm")
+    page.click("#save-set")
+    expect(page.locator(".alert-success", has_text="Saved as")).to_contain_text("heavier upper arm")
+    saved = next(s for s in api_call("GET", "/api/parameter-sets")["items"] if s["name"] == "heavier upper arm")
+    assert saved["masses_kg"][0] == 2.8658 and saved["is_preset"] is False
+    assert f"set={saved['id']}" in page.url
+    _no_problems(page)
+
+
 def test_comparison_shows_the_reduction(page: Any, api_call: Any, screenshot: Any) -> None:
     api_call("POST", "/api/examples")
     recs = api_call("GET", "/api/recordings")["items"]
