@@ -10,8 +10,9 @@ Two independent paths:
 
 - frequency domain (`method="frequency"`, the default, any length): a linear convolution with the kernel
   g_i = irfft(T_i(f_k)) on an FFT grid long enough for the chain's impulse response to decay (25 time constants
-  of its slowest pole), applied block by block (overlap-add, blocks of `block_samples`), so a 10-minute ride at
-  51.2 kHz streams through in seconds with memory bounded by a few blocks. Wh-weighted outputs come from the
+  of its slowest pole), applied block by block (overlap-add, blocks of `block_samples`) with memory bounded by a
+  few blocks: a 10-minute ride takes about 3 s at 5120 Hz and 30 s at 51.2 kHz (5-DOF, all segments and their Wh
+  values, on a loaded 2-core machine; bench/bench_isolators.py). Wh-weighted outputs come from the
   same blocks with the kernel of T_i(f) Wh(f) (the analog ISO 5349-1 / ISO 8041-1 weighting applied exactly in
   the frequency domain), so weighted RMS values need no second pass.
 - time domain (`method="time"`): the exact discretisation of bio's state-space model (python-control
@@ -22,7 +23,8 @@ On a band-limited ride (content below 1250 Hz) the frequency and time paths agre
 51.2 kHz and to 2 % at 10 kHz (RMS: 5e-4 and 1.3 %); the difference is the time path's first-order hold, which
 reads the samples as a piecewise-linear input and so attenuates frequency f by about (pi f / fs)^2 / 3, while the
 frequency path reads them as band-limited. A third path, `method="spectral"`, gives the RMS values alone from one
-FFT of the whole ride (Parseval), the fastest for long rides.
+FFT of the whole ride (Parseval), the fastest for long rides: a 10-minute 51.2 kHz ride in about 7 s (0.5 s at
+5120 Hz), its RMS within 3e-5 of the convolution's.
 
 The mean (DC) of the handle acceleration is removed first by default: a constant acceleration would mean an
 unbounded handle displacement; in an accelerometer signal it is gravity or sensor bias, not handle motion.
