@@ -52,14 +52,9 @@ def _free_port() -> int:
 
 
 def _havlab_command(port: int) -> list[str]:
+    """`.venv/bin/havlab serve` next to the running interpreter (the console script of the editable install)."""
     exe = Path(sys.executable).with_name("havlab")
-    if exe.exists():
-        probe = subprocess.run([str(exe), "serve", "--help"], capture_output=True, text=True, timeout=60)
-        if probe.returncode == 0:
-            return [str(exe), "serve", "--host", "127.0.0.1", "--port", str(port)]
-    # `havlab serve` not available (yet): the same app through uvicorn's factory mode.
-    return [sys.executable, "-m", "uvicorn", "--factory", "havlab.api.app:create_app", "--host", "127.0.0.1",
-            "--port", str(port)]
+    return [str(exe), "serve", "--host", "127.0.0.1", "--port", str(port), "--log-level", "warning"]
 
 
 @contextlib.contextmanager
