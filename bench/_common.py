@@ -67,22 +67,32 @@ class Server:
 
     def cpu_s(self) -> float:
         """User + system CPU time [s] of the server process and its live children (workers), from /proc."""
-        tick = os.sysconf("SC_CLK_TCK")
-        total = 0.0
-        for pid in [self.pid, *_children(self.pid)]:
-            with contextlib.suppress(OSError):
-                fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-                total += (int(fields[11]) + int(fields[12])) / tick  # utime, stime (fields 14, 15)
-        return total
+        return process_cpu_s([self.pid, *_children(self.pid)])
 
 
-def _children(pid: int) -> list[int]:
+def process_cpu_s(pids: list[int]) -> float:
+    """Sum of user + system CPU time [s] of the live processes `pids` (/proc/<pid>/stat utime + stime)."""
+    tick = os.sysconf("SC_CLK_TCK")
+    total = 0.0
+    for pid in pids:
+        with contextlib.suppress(OSError):
+            fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+            total += (int(fields[11]) + int(fields[12])) / tick  # utime, stime (fields 14, 15)
+    return total
+
+
+def descendants(pid: int, *, exclude: int | None = None) -> list[int]:
+    """Live descendant processes of `pid` (without the subtree of `exclude`)."""
+    return [p for p in _children(pid, exclude) if p != exclude]
+
+
+def _children(pid: int, exclude: int | None = None) -> list[int]:
     out: list[int] = []
     with contextlib.suppress(OSError):
         for task in Path(f"/proc/{pid}/task").iterdir():
-            kids = (task / "children").read_text().split()
-            for k in kids:
-                out += [int(k), *_children(int(k))]
+            for k in (task / "children").read_text().split():
+                if int(k) != exclude:
+                    out += [int(k), *_children(int(k), exclude)]
     return out
 
 
