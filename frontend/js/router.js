@@ -12,6 +12,7 @@ let current = { name: null, arg: null, params: {} };
 let cleanup = null;
 let container = null;
 let defaultView = "recordings";
+let rendered = 0;
 
 export function registerView(view) {
   if (!view || !view.name || typeof view.render !== "function") throw new Error("registerView needs {name, render}");
@@ -99,8 +100,13 @@ async function render() {
     box.textContent = `This view could not be shown: ${err && (err.detail || err.message) ? err.detail || err.message : err}`;
     container.replaceChildren(box);
   }
+  // After a navigation, move focus to the new view's heading so keyboard and screen-reader users land on it.
   const heading = container.querySelector("h1");
-  if (heading && document.activeElement === document.body) heading.setAttribute("tabindex", "-1");
+  if (heading && rendered > 0 && (document.activeElement === document.body || !container.contains(document.activeElement))) {
+    heading.setAttribute("tabindex", "-1");
+    heading.focus({ preventScroll: true });
+  }
+  rendered += 1;
 }
 
 /** Start routing into `el`; `fallback` is the view for an empty hash. */
