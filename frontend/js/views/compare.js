@@ -77,10 +77,16 @@ async function render(root, ctx) {
   }
   const bare = recordings.filter((r) => !r.material_id);
   const withIso = recordings.filter((r) => r.material_id);
+  // Default baseline: the bare ride with the most isolator rides at its sample rate (a comparison needs one rate).
+  const partners = (b) => withIso.filter((r) => r.sample_rate_hz === b.sample_rate_hz && r.id !== b.id);
   let baseline = ctx.params.baseline || "";
-  if (!recordings.some((r) => String(r.id) === String(baseline))) baseline = String((bare[0] || recordings[0]).id);
+  if (!recordings.some((r) => String(r.id) === String(baseline))) {
+    const best = [...bare].sort((a, b) => partners(b).length - partners(a).length)[0];
+    baseline = String((best || recordings[0]).id);
+  }
+  const baseRec = recordings.find((r) => String(r.id) === baseline);
   let chosen = asList(ctx.params.with).filter((id) => recordings.some((r) => String(r.id) === id && String(r.id) !== baseline));
-  if (!chosen.length) chosen = withIso.filter((r) => String(r.id) !== baseline).map((r) => String(r.id));
+  if (!chosen.length) chosen = partners(baseRec).map((r) => String(r.id));
   let weighting = ctx.params.w || "none";
 
   const label = (r) => `${r.name} · ${materialLabel(r, byId)}${isSynthetic(r) ? " · synthetic" : ""}`;
@@ -112,6 +118,7 @@ async function render(root, ctx) {
       h("div", { class: "field" }, h("span", { class: "field-label", text: "Rides with isolators (same conditions)" }), list)),
     msg, h("div", { class: "form-actions" }, runBtn));
   replace(pickPanel, h("h2", { text: "Rides" }), form);
+  replace(results, empty("Choose the rides and press Compare", "The table, the bar chart and the measured vs. model transmissibility appear here."));
 
   async function run() {
     replace(msg);
