@@ -89,10 +89,12 @@ def test_overlap_add_blocks_do_not_change_the_result() -> None:
     x = band_limited_ride(6.0, fs, seed=2)
     one = predict_ride(PAPER_5DOF_ISOLATOR, x, fs=fs, keep_signals=True, block_samples=1 << 15)  # one block
     many = predict_ride(PAPER_5DOF_ISOLATOR, x, fs=fs, keep_signals=True, block_samples=1000)
+    # single-precision block FFTs: equal to about 1e-6 of the peak whatever the block length
     assert_allclose(many.acceleration_m_per_s2, one.acceleration_m_per_s2, rtol=0,
-                    atol=1e-12 * np.abs(one.acceleration_m_per_s2).max())
+                    atol=1e-5 * np.abs(one.acceleration_m_per_s2).max())
     assert_allclose(many.weighted_acceleration_m_per_s2, one.weighted_acceleration_m_per_s2, rtol=0,
-                    atol=1e-12 * np.abs(one.weighted_acceleration_m_per_s2).max())
+                    atol=1e-5 * np.abs(one.weighted_acceleration_m_per_s2).max())
+    assert_allclose([s.rms_m_per_s2 for s in many.segments], [s.rms_m_per_s2 for s in one.segments], rtol=1e-6)
 
 
 def test_spectral_path_matches_frequency_path() -> None:

@@ -11,8 +11,8 @@ Two independent paths:
 - frequency domain (`method="frequency"`, the default, any length): a linear convolution with the kernel
   g_i = irfft(T_i(f_k)) on an FFT grid long enough for the chain's impulse response to decay (25 time constants
   of its slowest pole), applied block by block (overlap-add, blocks of `block_samples`) with memory bounded by a
-  few blocks: a 10-minute ride takes about 3 s at 5120 Hz and 30 s at 51.2 kHz (5-DOF, all segments and their Wh
-  values, on a loaded 2-core machine; bench/bench_isolators.py). Wh-weighted outputs come from the
+  few blocks, in single precision: a 10-minute ride takes about 1.5 s at 5120 Hz and 18 s at 51.2 kHz (5-DOF, all
+  segments and their Wh values, on a loaded 2-core machine; bench/bench_isolators.py). Wh-weighted outputs come from the
   same blocks with the kernel of T_i(f) Wh(f) (the analog ISO 5349-1 / ISO 8041-1 weighting applied exactly in
   the frequency domain), so weighted RMS values need no second pass.
 - time domain (`method="time"`): the exact discretisation of bio's state-space model (python-control
@@ -23,8 +23,8 @@ On a band-limited ride (content below 1250 Hz) the frequency and time paths agre
 51.2 kHz and to 2 % at 10 kHz (RMS: 5e-4 and 1.3 %); the difference is the time path's first-order hold, which
 reads the samples as a piecewise-linear input and so attenuates frequency f by about (pi f / fs)^2 / 3, while the
 frequency path reads them as band-limited. A third path, `method="spectral"`, gives the RMS values alone from one
-FFT of the whole ride (Parseval), the fastest for long rides: a 10-minute 51.2 kHz ride in about 7 s (0.5 s at
-5120 Hz), its RMS within 3e-5 of the convolution's.
+FFT of the whole ride (Parseval), the fastest for long rides: a 10-minute 51.2 kHz ride in about 6 s (0.4 s at
+5120 Hz), its RMS within 5e-5 of the convolution's.
 
 The mean (DC) of the handle acceleration is removed first by default: a constant acceleration would mean an
 unbounded handle displacement; in an accelerometer signal it is gravity or sensor bias, not handle motion.
@@ -161,7 +161,7 @@ class _Accumulator:
         self.out = np.empty((n_rows, n_samples)) if keep else None
 
     def add(self, start: int, y: np.ndarray) -> None:
-        self.sq += np.einsum("ij,ij->i", y, y)
+        self.sq += np.einsum("ij,ij->i", y, y, dtype=np.float64)  # float64 sums of (possibly float32) squares
         self.peak = np.maximum(self.peak, np.max(np.abs(y), axis=1))
         if self.out is not None:
             self.out[:, start : start + y.shape[1]] = y
@@ -169,14 +169,19 @@ class _Accumulator:
 
 def _frequency_path(params: ParameterSet, x: np.ndarray, fs: float, weighted: bool, block: int,
                     acc: _Accumulator) -> None:
-    """Overlap-add convolution c = x * g block by block; the output at time t is c[t + n_neg] (t = 0..n-1)."""
+    """Overlap-add convolution c = x * g block by block; the output at time t is c[t + n_neg] (t = 0..n-1).
+
+    The block FFTs run in single precision (float32 / complex64): twice as fast as double precision, with a
+    relative rounding error of about 1e-6 of the largest output, far below the models' own uncertainty.
+    """
     g, n_neg = _kernels(params, fs, kernel_length(params, fs=fs), weighted)
     n_g = g.shape[1]
     n = x.size
     block = max(min(int(block), n), n_g)  # a short ride is one block of its own length
     n_fft = sp_fft.next_fast_len(block + n_g - 1, real=True)
-    gk = sp_fft.rfft(g, n=n_fft, axis=-1)
-    pending = np.zeros((g.shape[0], n_g - 1))  # contributions to c[s : s + n_g - 1] from earlier blocks
+    gk = sp_fft.rfft(g, n=n_fft, axis=-1).astype(np.complex64)
+    # contributions to c[s : s + n_g - 1] from earlier blocks
+    pending = np.zeros((g.shape[0], n_g - 1), dtype=np.float32)
 
     def emit(c_start: int, values: np.ndarray) -> None:
         t0 = c_start - n_neg
@@ -185,7 +190,7 @@ def _frequency_path(params: ParameterSet, x: np.ndarray, fs: float, weighted: bo
             acc.add(t0 + lo, values[:, lo:hi])
 
     for s in range(0, n, block):
-        xb = x[s : s + block]
+        xb = x[s : s + block].astype(np.float32)
         y = sp_fft.irfft(sp_fft.rfft(xb, n=n_fft) * gk, n=n_fft, axis=-1)[:, : xb.size + n_g - 1]
         y[:, : n_g - 1] += pending
         emit(s, y[:, : xb.size])
