@@ -150,3 +150,16 @@ def test_exact_states_equal_python_control_forced_response(excitation: str) -> N
     assert_allclose(z / scale, ref_z / scale, rtol=0, atol=1e-10)
     # force: modal recursion; motion: the handle's double integrator is not diagonalisable -> python-control
     assert ("lfilter" in how) == (excitation == "force")
+
+
+def test_evaluation_budget_bounds_the_cross_check() -> None:
+    from havlab.biodynamics import ParameterSet
+
+    # an undamped 5 MHz chain: the integrator would need millions of steps for 0.05 s
+    p = ParameterSet("stiff", ("a", "b"), (1e-6, 1e-6), (0.0, 0.0), (1e9, 1e9))
+    r = time_response(p, "step", duration_s=0.05, ivp_max_evaluations=20_000)
+    assert r.solver.ivp_samples < r.time_s.size and r.solver.ivp_nfev <= 20_001
+    assert r.acceleration_ivp_m_per_s2.shape[1] == r.solver.ivp_samples
+    # with a budget the paper step still checks every sample, to the same agreement
+    r = time_response(PAPER_5DOF_ISOLATOR, "step", amplitude=5.0, ivp_max_evaluations=200_000)
+    assert r.solver.ivp_samples == r.time_s.size and r.solver_max_difference < 1e-8

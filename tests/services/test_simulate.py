@@ -85,3 +85,20 @@ def test_caps(session: Session) -> None:
         simulate.simulate_frequency_response(session, {"parameter_sets": [{"preset": "paper-4dof"}] * 5,
                                                        "frequencies": {"n": 5000}})  # fmt: skip
     assert e.value.loc == ["body", "frequencies", "n"]
+
+
+def test_values_outside_the_simulated_range_and_the_integrator_budget(session: Session) -> None:
+    ref = {"values": {"segment_names": ["a", "b"], "masses_kg": [1.0, 1e-9], "damping_ns_per_m": [0.0, 0.0],
+                      "stiffness_n_per_m": [1.0, 1.0]}}  # fmt: skip
+    with pytest.raises(InvalidInputError) as e:
+        simulate.simulate_modes(session, {"parameter_set": ref})
+    assert e.value.loc == ["body", "parameter_set", "values", "masses_kg", 1]
+    with pytest.raises(InvalidInputError) as e:
+        simulate.resolve_isolator(session, {"mass_kg": 1.0, "stiffness_n_per_m": 1e12, "damping_ns_per_m": 1.0},
+                                  ["body", "isolator"])  # fmt: skip
+    assert e.value.loc == ["body", "isolator", "stiffness_n_per_m"]
+    # an undamped 16 MHz chain at the edge of the range: the cross-check stops at its budget, the answer stands
+    ref["values"].update(masses_kg=[1e-6, 1e-6], stiffness_n_per_m=[1e10, 1e10])
+    out = simulate.simulate_time_response(session, {"parameter_set": ref, "duration_s": 0.05})
+    assert out["solver"]["ivp_samples"] < out["n_samples"]
+    assert out["solver"]["ivp_function_evaluations"] <= simulate.IVP_MAX_EVALUATIONS + 1

@@ -23,6 +23,7 @@ Input units: "force" excitation u = F [N] (impulse: N s); "motion" excitation u 
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -219,6 +220,55 @@ def exact_states(
     return np.asarray(res.outputs), "exact: matrix exponential, first-order hold (python-control forced_response)"
 
 
+class _BudgetSpentError(Exception):
+    """Raised inside the integrator's right-hand side when the evaluation budget is spent."""
+
+
+#: With an evaluation budget, the cross-check runs in this many consecutive solve_ivp calls and stops after the
+#: first one that exhausts the budget (it then covers the samples integrated so far).
+IVP_BUDGET_CHUNKS = 8
+
+
+def _integrate(
+    rhs: Callable[[float, np.ndarray], np.ndarray],
+    a_mat: np.ndarray,
+    t: np.ndarray,
+    z0: np.ndarray,
+    rtol: float,
+    atol: np.ndarray,
+    max_evaluations: int | None,
+) -> tuple[np.ndarray, int]:
+    """solve_ivp over the samples t: states (2n, M) and the evaluations used.
+
+    Without a budget, one call over all samples (M = N). With `max_evaluations`, IVP_BUDGET_CHUNKS consecutive
+    calls, each continuing from the last state; a call that would pass the budget is abandoned (its right-hand
+    side raises) and the states integrated before it are returned (M < N; M = 1 when none completed).
+    """
+    bounds = [0, t.size - 1] if max_evaluations is None else np.unique(
+        np.linspace(0, t.size - 1, IVP_BUDGET_CHUNKS + 1).round().astype(int)).tolist()
+    pieces, nfev, z = [z0[:, None]], 0, z0
+    calls = [0]
+
+    def counted(time: float, y: np.ndarray) -> np.ndarray:
+        calls[0] += 1
+        if max_evaluations is not None and calls[0] > max_evaluations:
+            raise _BudgetSpentError
+        return rhs(time, y)
+
+    for i0, i1 in itertools.pairwise(bounds):
+        try:
+            sol = solve_ivp(counted, (float(t[i0]), float(t[i1])), z, method=IVP_METHOD, t_eval=t[i0 : i1 + 1],
+                            rtol=rtol, atol=atol, jac=lambda time, y: a_mat)  # fmt: skip
+        except _BudgetSpentError:
+            break
+        if not sol.success:  # pragma: no cover - LSODA on a linear, stable system does not fail
+            raise RuntimeError(f"solve_ivp failed: {sol.message}")
+        pieces.append(sol.y[:, 1:])
+        z = sol.y[:, -1]
+    nfev = calls[0]
+    return np.concatenate(pieces, axis=1), nfev
+
+
 def _simulate(
     params: ParameterSet,
     t: np.ndarray,
@@ -228,6 +278,7 @@ def _simulate(
     kind: str,
     analytic: Callable[[float], float] | None = None,
     ivp_max_samples: int | None = None,
+    ivp_max_evaluations: int | None = None,
 ) -> TimeResponse:
     n = params.n_dof
     sm = state_matrices(params, excitation=excitation)
@@ -257,13 +308,10 @@ def _simulate(
         def rhs(time: float, z: np.ndarray) -> np.ndarray:
             return a_mat @ z + b_vec * float(u_fun(time))
 
-    sol = solve_ivp(
-        rhs, (float(t_ivp[0]), float(t_ivp[-1])), z0, method=IVP_METHOD, t_eval=t_ivp, rtol=rtol, atol=atol,
-        jac=lambda time, z: a_mat,
-    )
-    if not sol.success:  # pragma: no cover - LSODA on a linear, stable system does not fail
-        raise RuntimeError(f"solve_ivp failed: {sol.message}")
-    acc_ivp = sm.c[2 * n :] @ sol.y + sm.d[2 * n :] @ u_ivp[None, :]
+    y_ivp, nfev = _integrate(rhs, a_mat, t_ivp, z0, rtol, atol, ivp_max_evaluations)
+    m_ivp = y_ivp.shape[1]
+    u_ivp = u_ivp[:m_ivp]
+    acc_ivp = sm.c[2 * n :] @ y_ivp + sm.d[2 * n :] @ u_ivp[None, :]
 
     disp, vel, acc = y_exact[:n], y_exact[n : 2 * n], y_exact[2 * n :]
     diff = np.max(np.abs(acc[:, :m_ivp] - acc_ivp), axis=1)
@@ -305,7 +353,7 @@ def _simulate(
             ivp_method=IVP_METHOD,
             ivp_rtol=rtol,
             ivp_atol=tuple(float(a) for a in atol),
-            ivp_nfev=int(sol.nfev),
+            ivp_nfev=nfev,
             ivp_samples=m_ivp,
             discretisation=discretisation,
         ),
@@ -326,6 +374,7 @@ def time_response(
     end_hz: float | None = None,
     signal: np.ndarray | None = None,
     ivp_max_samples: int | None = None,
+    ivp_max_evaluations: int | None = None,
 ) -> TimeResponse:
     """Response of the chain to a standard input or a sampled signal, by both solvers.
 
@@ -335,6 +384,9 @@ def time_response(
     excitation: "force" (F on the outermost mass) or "motion" (handle acceleration, see statespace).
     ivp_max_samples: run the solve_ivp cross-check over the first this many samples only (None: all). A
     broadband sampled signal costs the integrator ~20-60 evaluations per sample, so services limit it.
+    ivp_max_evaluations: stop the cross-check (at the end of one of IVP_BUDGET_CHUNKS consecutive pieces) once
+    it has used this many right-hand-side evaluations (None: no limit); solver.ivp_samples tells how far it got.
+    A lightly damped mode far above the sample rate costs the integrator steps per cycle: this bounds the work.
     """
     excitation = check_excitation(excitation)
     if not np.isfinite(amplitude):
@@ -361,7 +413,7 @@ def time_response(
     z0 = np.zeros(2 * n)
     if kind == "impulse":
         z0 = state_matrices(params, excitation=excitation).b[:, 0] * float(amplitude)
-    return _simulate(params, t, u, z0, excitation, kind, analytic, ivp_max_samples)
+    return _simulate(params, t, u, z0, excitation, kind, analytic, ivp_max_samples, ivp_max_evaluations)
 
 
 def step_response(params: ParameterSet, amplitude: float = 1.0, **kwargs: float | str) -> TimeResponse:

@@ -42,7 +42,13 @@ DEFAULT_SAMPLE_RATE_HZ = 20_000.0
 #: cheap for the integrator; a broadband recording costs it ~20-60 evaluations per sample.
 IVP_CHECK_SAMPLES: dict[str, int | None] = {"step": None, "impulse": None, "sine": 10_000, "sweep": 10_000,
                                             "recording": 2_000}  # fmt: skip
+#: Right-hand-side evaluations the solve_ivp cross-check may spend per model (a lightly damped mode far above
+#: the sample rate would otherwise cost it steps per cycle); the result says how many samples it covered.
+IVP_MAX_EVALUATIONS = 150_000
 CHANNEL_UNITS = {"force": "N", "motion": "m/s^2"}
+#: Values the solvers are run on (beyond them the state matrix spans more than ~1e20 and the answers overflow or
+#: lose all precision): [low, high] per field, inclusive; damping may be 0.
+VALUE_RANGES = {"masses_kg": (1e-6, 1e3), "stiffness_n_per_m": (1e-3, 1e10), "damping_ns_per_m": (0.0, 1e8)}
 
 
 # ---------------------------------------------------------------- parameter sets
@@ -54,7 +60,7 @@ def resolve_parameter_set(session: Session, ref: dict[str, Any], loc: list[str |
             raise NotFoundError(f"parameter set {ref['id']} does not exist", loc=[*loc, "id"])
         from havlab.services.parameter_sets import to_parameter_set
 
-        ps = to_parameter_set(row)
+        ps = check_ranges(to_parameter_set(row), [*loc, "id"])
         return ps, _info(ps, row.id, "stored")
     if ref.get("preset") is not None:
         name = ref["preset"]
@@ -73,7 +79,23 @@ def resolve_parameter_set(session: Session, ref: dict[str, Any], loc: list[str |
     except ParameterError as e:
         where = [*loc, "values", e.field] + ([] if e.index is None else [e.index])
         raise InvalidInputError(str(e), loc=where) from None
-    return ps, _info(ps, None, "inline")
+    return check_ranges(ps, [*loc, "values"]), _info(ps, None, "inline")
+
+
+def check_ranges(ps: ParameterSet, loc: list[str | int]) -> ParameterSet:
+    """`ps` if every value lies in VALUE_RANGES; InvalidInputError naming the field and index otherwise."""
+    for field, (lo, hi) in VALUE_RANGES.items():
+        for i, v in enumerate(getattr(ps, field)):
+            if not lo <= v <= hi:
+                raise InvalidInputError(f"{field}[{i}] = {v:g} is outside the simulated range [{lo:g}, {hi:g}]",
+                                        loc=[*loc, field, i])  # fmt: skip
+    return ps
+
+
+def _finite(name: str, *arrays: np.ndarray) -> None:
+    if not all(np.all(np.isfinite(a)) for a in arrays):
+        raise InvalidInputError(f"the model of {name!r} gave non-finite values for this input; its parameter values "
+                                "are too far apart for the solvers", loc=["body"])  # fmt: skip
 
 
 def _info(ps: ParameterSet, id_: int | None, origin: str) -> dict[str, Any]:
@@ -92,7 +114,14 @@ def resolve_isolator(session: Session, spec: dict[str, Any], loc: list[str | int
                                     "fit its dynamic properties first", loc=[*loc, "material_id"])  # fmt: skip
         return ({"mass_kg": mat.mass_kg, "stiffness_n_per_m": mat.stiffness_n_per_m,
                  "damping_ns_per_m": mat.damping_ns_per_m}, mat.name)  # fmt: skip
-    return ({k: float(spec[k]) for k in ("mass_kg", "stiffness_n_per_m", "damping_ns_per_m")}, "isolator")
+    iso = {k: float(spec[k]) for k in ("mass_kg", "stiffness_n_per_m", "damping_ns_per_m")}
+    for key, field in (("mass_kg", "masses_kg"), ("stiffness_n_per_m", "stiffness_n_per_m"),
+                       ("damping_ns_per_m", "damping_ns_per_m")):  # fmt: skip
+        lo, hi = VALUE_RANGES[field]
+        if not lo <= iso[key] <= hi:
+            raise InvalidInputError(f"{key} = {iso[key]:g} is outside the simulated range [{lo:g}, {hi:g}]",
+                                    loc=[*loc, key])  # fmt: skip
+    return iso, "isolator"
 
 
 # ---------------------------------------------------------------- time response
@@ -196,9 +225,11 @@ def simulate_time_response(session: Session, request: dict[str, Any]) -> dict[st
     for ps, _ in models:
         try:
             r = time_response(ps, core_kind, sample_rate_hz=fs, excitation=excitation,
-                              ivp_max_samples=IVP_CHECK_SAMPLES[kind], **core_kwargs)  # fmt: skip
+                              ivp_max_samples=IVP_CHECK_SAMPLES[kind], ivp_max_evaluations=IVP_MAX_EVALUATIONS,
+                              **core_kwargs)  # fmt: skip
         except ValueError as e:
             raise InvalidInputError(str(e), loc=["body", "input"]) from None
+        _finite(ps.name, r.acceleration_m_per_s2, r.displacement_m, r.acceleration_ivp_m_per_s2)
         results.append(r)
     first = results[0]
     n = first.time_s.size
@@ -274,6 +305,7 @@ def simulate_frequency_response(session: Session, request: dict[str, Any]) -> di
     results = []
     for ps, info in models:
         r = frequency_response(ps, f)
+        _finite(ps.name, r.transmissibility, r.accelerance_m_per_s2_per_n, r.impedance_ns_per_m)
         results.append({
             "parameter_set": info,
             "segments": [
@@ -293,6 +325,7 @@ def simulate_frequency_response(session: Session, request: dict[str, Any]) -> di
     ratios = []
     for i, j in pairs:
         ir = insertion_ratio(models[i][0], models[j][0], f)
+        _finite(models[j][0].name, ir.same_force, ir.same_motion)
         ratios.append({"hand": i, "isolated": j,
                        "same_force_magnitude": np.abs(ir.same_force[0]).tolist(),
                        "same_force_phase_deg": _deg(ir.same_force[0]),
@@ -306,6 +339,7 @@ def simulate_modes(session: Session, request: dict[str, Any]) -> dict[str, Any]:
     """Undamped natural frequencies and shapes, damped modes and over-damped roots of one model."""
     ps, info = resolve_parameter_set(session, request["parameter_set"], ["body", "parameter_set"])
     r = modes(ps, excitation=request.get("excitation", "force"))
+    _finite(ps.name, r.undamped_frequencies_hz, r.mode_shapes)
     return {
         "parameter_set": info,
         "excitation": r.excitation,
