@@ -98,7 +98,7 @@ def _children(pid: int, exclude: int | None = None) -> list[int]:
 
 @contextlib.contextmanager
 def serve(folder: Path, *, database_url: str | None = None, workers: int = 1,
-          extra_env: dict[str, str] | None = None, timeout_s: float = 120.0) -> Iterator[Server]:
+          extra_env: dict[str, str] | None = None, timeout_s: float = 300.0) -> Iterator[Server]:
     """Run `havlab serve` on a free loopback port over `database_url` (default a fresh SQLite file in `folder`).
 
     Yields a Server once /api/health answers 200; terminates it (and waits) on exit.
