@@ -125,6 +125,31 @@ def test_upload_real_lvm_and_see_its_metrics(page: Any, real_data: Path, screens
     _no_problems(page)
 
 
+def test_upload_progress_bar_follows_the_bytes_sent(page: Any, tmp_path: Path) -> None:
+    """With the upload throttled to 400 kB/s, the bar shows intermediate values from XHR upload events."""
+    fs = 2048.0
+    t = np.arange(40_000) / fs
+    path = tmp_path / "throttled.csv"
+    path.write_text("time [s],z [m/s^2]\n" + "\n".join(f"{x:.9f},{np.sin(60 * x):.6f}" for x in t) + "\n")
+    assert path.stat().st_size > 700_000
+    page.goto("/#/recordings")
+    expect = _expect()
+    cdp = page.context.new_cdp_session(page)
+    cdp.send("Network.enable")
+    cdp.send("Network.emulateNetworkConditions", {"offline": False, "latency": 0, "downloadThroughput": -1,
+                                                  "uploadThroughput": 400_000})
+    page.set_input_files("#upload-file", str(path))
+    page.evaluate("""() => { window.__progress = [];
+        new MutationObserver(() => window.__progress.push(Number(document.getElementById('upload-progress').value)))
+          .observe(document.getElementById('upload-progress'), {attributes: true}); }""")
+    page.click("#upload-submit")
+    expect(page.locator(".alert-success")).to_contain_text("Stored “throttled”", timeout=60_000)
+    seen = page.evaluate("window.__progress")
+    assert any(0 < v < 100 for v in seen), seen
+    assert seen == sorted(seen) and seen[-1] == 100
+    _no_problems(page)
+
+
 def test_upload_errors_are_shown_in_words(page: Any, tmp_path: Path) -> None:
     bad = tmp_path / "garbage.csv"
     bad.write_bytes(b"this is,not\na,recording\n")
