@@ -171,3 +171,90 @@ def stored_samples(client: httpx.Client, recording_id: int, channel: int, n: int
     body = r.json()
     assert body["mode"] == "raw", body["mode"]
     return np.asarray(body["values"], dtype=float)
+
+
+# ---- fast restarts: `havlab serve` forked from a process that has already imported HAVlab -----------------------
+
+ZYGOTE_CODE = r"""
+import os, signal, sys
+import havlab.api.app, havlab.cli, uvicorn  # the expensive imports, done once
+signal.signal(signal.SIGCHLD, signal.SIG_IGN)  # children are reaped automatically
+print("ready", flush=True)
+for line in sys.stdin:
+    port, log = line.split(maxsplit=1)
+    pid = os.fork()
+    if pid == 0:
+        os.setsid()
+        signal.signal(signal.SIGCHLD, signal.SIG_DFL)
+        fd = os.open(log.strip(), os.O_WRONLY | os.O_CREAT | os.O_APPEND)
+        os.dup2(fd, 1)
+        os.dup2(fd, 2)
+        os.dup2(os.open(os.devnull, os.O_RDONLY), 0)
+        code = 1
+        try:
+            code = havlab.cli.main(["serve", "--host", "127.0.0.1", "--port", port])
+        finally:
+            os._exit(code or 0)
+    print(pid, flush=True)
+"""
+
+
+class ForkedServer(LiveServer):
+    """A LiveServer whose every start is `havlab serve` (the CLI's own code path: migrations, seed, stale-upload
+    clean-up, uvicorn) run in a child forked from a helper that imported HAVlab once: a restart costs about
+    a second instead of the several seconds of importing scipy/control/fastapi again. Killing it SIGKILLs the
+    child's process group, exactly as for an exec'd server."""
+
+    def __init__(self, root: Path, env: Mapping[str, str] | None = None) -> None:
+        super().__init__(root, env)
+        self.zygote = subprocess.Popen([sys.executable, "-c", ZYGOTE_CODE], cwd=root, env=self.env(),
+                                       stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+                                       start_new_session=True)
+        assert self.zygote.stdout is not None and self.zygote.stdout.readline().strip() == "ready"
+        self.pid: int | None = None
+
+    def start(self, timeout_s: float = 60.0) -> None:
+        assert self.zygote.stdin is not None and self.zygote.stdout is not None
+        self.zygote.stdin.write(f"{self.port} {self.log_path}\n")
+        self.zygote.stdin.flush()
+        self.pid = int(self.zygote.stdout.readline())
+        self.starts += 1
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if not _alive(self.pid):
+                raise RuntimeError(f"server exited:\n{self.log_tail()}")
+            with contextlib.suppress(httpx.HTTPError):
+                if httpx.get(f"{self.url}/api/health", timeout=2).status_code == 200:
+                    return
+            time.sleep(0.05)
+        self.kill()
+        raise RuntimeError(f"server did not answer within {timeout_s} s:\n{self.log_tail()}")
+
+    def kill(self, sig: int = signal.SIGKILL) -> None:
+        if self.pid is None:
+            return
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(self.pid, sig)
+        deadline = time.monotonic() + 20
+        while _alive(self.pid) and time.monotonic() < deadline:
+            time.sleep(0.01)
+        self.pid = None
+
+    def close(self) -> None:
+        """Kill the server and the helper process."""
+        self.kill()
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(self.zygote.pid, signal.SIGKILL)
+        self.zygote.wait(timeout=20)
+        for pipe in (self.zygote.stdin, self.zygote.stdout):
+            if pipe is not None:
+                pipe.close()
+
+
+def _alive(pid: int) -> bool:
+    """True while `pid` exists and is not a zombie."""
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except (FileNotFoundError, ProcessLookupError, IndexError):
+        return False
