@@ -12,6 +12,7 @@ from fastapi import APIRouter, Query
 from fastapi.responses import JSONResponse
 
 from havlab.api.deps import SessionDep
+from havlab.api.schemas.analysis import PlotlyFigure
 from havlab.api.schemas.common import error_responses
 from havlab.api.schemas.simulations import (
     FrequencyResponsePublic,
@@ -29,7 +30,7 @@ router = APIRouter(prefix="/simulations", tags=["simulations"], responses=error_
 FormatQuery = Annotated[Literal["json", "plotly"], Query(description='"plotly": a Plotly figure {data, layout}')]
 
 
-@router.post("/time-response", response_model=TimeResponsePublic)
+@router.post("/time-response", response_model=TimeResponsePublic | PlotlyFigure)
 def post_time_response(
     session: SessionDep,
     body: TimeResponseRequest,
@@ -46,7 +47,7 @@ def post_time_response(
     return TimeResponsePublic.model_validate(result)
 
 
-@router.post("/frequency-response", response_model=FrequencyResponsePublic)
+@router.post("/frequency-response", response_model=FrequencyResponsePublic | PlotlyFigure)
 def post_frequency_response(
     session: SessionDep, body: FrequencyResponseRequest, format: FormatQuery = "json"
 ) -> FrequencyResponsePublic | JSONResponse:
@@ -58,7 +59,7 @@ def post_frequency_response(
     return FrequencyResponsePublic.model_validate(result)
 
 
-@router.post("/modes", response_model=ModesPublic)
+@router.post("/modes", response_model=ModesPublic | PlotlyFigure)
 def post_modes(session: SessionDep, body: ModesRequest, format: FormatQuery = "json") -> ModesPublic | JSONResponse:
     """Undamped natural frequencies and mode shapes, damped modes (frequency, damping ratio) and over-damped
     roots of a model, with the handle free (force) or held (motion)."""
