@@ -40,7 +40,10 @@ def _no_problems(page: Any) -> None:
 
 
 def test_first_run_offers_the_synthetic_examples(page: Any, server: str, screenshot: Any, api_call: Any) -> None:
-    assert api_call("GET", "/api/examples")["total_recordings"] == 0
+    status = api_call("GET", "/api/examples")
+    if status["total_recordings"] != status["synthetic_recordings"]:
+        pytest.skip("the first-run view needs an empty database: run tests/browser/test_dashboard.py first")
+    api_call("DELETE", "/api/examples")  # another module may have created them already
     page.goto("/")
     expect = _expect()
     banner = page.locator(".banner-first-run")
