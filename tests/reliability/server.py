@@ -43,19 +43,20 @@ def _cli_has_serve() -> bool:
     return False
 
 
-def serve_command(port: int) -> list[str]:
-    """The command line that serves HAVlab on 127.0.0.1:`port` with one worker."""
+def serve_command(port: int, workers: int = 1) -> list[str]:
+    """The command line that serves HAVlab on 127.0.0.1:`port` with `workers` worker processes."""
     if HAVLAB_BIN.exists() and _cli_has_serve():
-        return [str(HAVLAB_BIN), "serve", "--host", "127.0.0.1", "--port", str(port)]
+        return [str(HAVLAB_BIN), "serve", "--host", "127.0.0.1", "--port", str(port), "--workers", str(workers)]
     return [sys.executable, "-m", "uvicorn", "--factory", "havlab.api.app:create_app", "--host", "127.0.0.1",
-            "--port", str(port), "--log-level", "warning"]
+            "--port", str(port), "--log-level", "warning", "--workers", str(workers)]
 
 
 class LiveServer:
     """`havlab serve` on a free port with HAVLAB_DATA_DIR=`root/data` and TMPDIR=`root/tmp`."""
 
-    def __init__(self, root: Path, env: Mapping[str, str] | None = None) -> None:
+    def __init__(self, root: Path, env: Mapping[str, str] | None = None, workers: int = 1) -> None:
         self.root = root
+        self.workers = workers
         self.data_dir = root / "data"
         self.tmp_dir = root / "tmp"
         self.data_dir.mkdir(parents=True, exist_ok=True)
@@ -83,7 +84,7 @@ class LiveServer:
     def start(self, timeout_s: float = 60.0) -> None:
         assert self.proc is None or self.proc.poll() is not None, "server already running"
         log = open(self.log_path, "ab")  # noqa: SIM115 (kept open by the child)
-        self.proc = subprocess.Popen(serve_command(self.port), cwd=self.root, env=self.env(), stdout=log,
+        self.proc = subprocess.Popen(serve_command(self.port, self.workers), cwd=self.root, env=self.env(), stdout=log,
                                      stderr=subprocess.STDOUT, start_new_session=True)
         log.close()
         self.starts += 1
@@ -147,6 +148,11 @@ def csv_bytes(n: int = 2048, fs: float = 1024.0, seed: int = 0, names: tuple[str
     header = ",".join(["time [s]", *(f"{nm} [m/s^2]" for nm in names)])
     np.savetxt(buf, data, delimiter=",", fmt=["%.17g"] + ["%.9g"] * len(names), header=header, comments="")
     return buf.getvalue().encode()
+
+
+def csv_values(csv: bytes) -> np.ndarray:
+    """(channels, samples) float32 values of a `csv_bytes` recording (what the store keeps)."""
+    return np.loadtxt(io.BytesIO(csv), delimiter=",", skiprows=1, dtype=np.float64)[:, 1:].T.astype(np.float32)
 
 
 def sha256(data: bytes) -> str:

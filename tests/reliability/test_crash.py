@@ -10,7 +10,6 @@ temp folder is empty. At the end `havlab db check --deep` exits 0.
 
 from __future__ import annotations
 
-import io
 import os
 import random
 import subprocess
@@ -28,7 +27,7 @@ from havlab.store import samples as store_samples
 from havlab.store.check import check
 from havlab.store.db import Database
 from tests.reliability.conftest import files_under
-from tests.reliability.server import ForkedServer, LiveServer, csv_bytes, sha256, upload
+from tests.reliability.server import ForkedServer, LiveServer, csv_bytes, csv_values, sha256, upload
 
 pytestmark = pytest.mark.slow
 
@@ -36,11 +35,6 @@ KILLS = 20
 OPERATIONS = ("upload", "analysis", "delete")
 BIG_SAMPLES = 100_000  # ~5 MB CSV: an upload takes a few tenths of a second, so kills land inside it
 SEED = 20261212
-
-
-def _values(csv: bytes) -> np.ndarray:
-    """(channels, samples) float32 of one of our CSVs (the stored samples are float32)."""
-    return np.loadtxt(io.BytesIO(csv), delimiter=",", skiprows=1, dtype=np.float64)[:, 1:].T.astype(np.float32)
 
 
 @dataclass
@@ -111,7 +105,7 @@ def test_sigkill_during_upload_analysis_delete(tmp_path: Path) -> None:
     big = [csv_bytes(n=BIG_SAMPLES, seed=s) for s in (1, 2)]
     small = [csv_bytes(n=2048, seed=10 + s) for s in range(3)]
     for body in big + small:
-        ledger.content[sha256(body)] = _values(body)
+        ledger.content[sha256(body)] = csv_values(body)
     started = time.monotonic()
     server.start()
     try:
