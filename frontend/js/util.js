@@ -157,7 +157,8 @@ export function columnHeader(col) {
 }
 
 /** Download `rows` (objects) as CSV with the given columns; raw values (not formatted), units in headers. */
-export function downloadCsv(filename, columns, rows) {
+export function downloadCsv(filename, allColumns, rows) {
+  const columns = allColumns.filter((c) => c.csv !== false);
   const lines = [columns.map((c) => csvCell(columnHeader(c).replace(/²/g, "^2"))).join(",")];
   for (const row of rows) {
     lines.push(columns.map((c) => csvCell(c.csv ? c.csv(row) : c.value ? c.value(row) : row[c.key])).join(","));

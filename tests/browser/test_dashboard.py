@@ -182,6 +182,18 @@ def test_both_models_show_both_curves(page: Any, screenshot: Any) -> None:
     _no_problems(page)
 
 
+def test_models_driven_by_a_stored_recording(page: Any, api_call: Any) -> None:
+    api_call("POST", "/api/examples")
+    bare = next(r for r in api_call("GET", "/api/recordings")["items"] if r["is_synthetic"] and not r["material_id"])
+    page.goto(f"/#/models?model=both&input=recording&rec={bare['id']}&rch=2&exc=motion&dur=0.5&seg=fingers")
+    expect = _expect()
+    expect(page.locator("#time-title ~ div .figure-note").first).to_contain_text(
+        f"accel_z of recording {bare['id']} (handle motion)")
+    traces = _plot_traces(page, "#model-results")
+    assert len(traces) == 2 and all(t["n"] > 100 for t in traces), traces
+    _no_problems(page)
+
+
 def test_model_parameter_validation_inline(page: Any) -> None:
     page.goto("/#/models?model=4dof")
     expect = _expect()

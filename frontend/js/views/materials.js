@@ -170,7 +170,7 @@ async function render(root, ctx) {
     { key: "recordings", label: "Recordings", numeric: true, value: (m) => m.n_recordings ?? usage.get(m.id) ?? null, render: (m) => String(m.n_recordings ?? usage.get(m.id) ?? "–") },
     { key: "notes", label: "Notes", class: "cell-notes", render: (m) => h("span", { class: "muted", text: m.notes || "" }) },
     {
-      key: "actions", label: "", sortable: false, class: "cell-actions", csv: () => "",
+      key: "actions", label: "", sortable: false, class: "cell-actions", csv: false,
       render: (m) => {
         const cell = h("span");
         const edit = h("button", { type: "button", class: "btn btn-small", text: "Edit", "aria-label": `Edit ${m.name}` });
