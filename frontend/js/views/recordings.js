@@ -212,8 +212,9 @@ async function render(root, ctx) {
     {
       key: "name", label: "Name",
       render: (r) => h("span", {}, h("a", { href: ctx.href("recording", r.id), text: r.name }), isSynthetic(r) ? [" ", syntheticBadge()] : null),
-      value: (r) => r.name + (isSynthetic(r) ? " synthetic" : ""),
+      value: (r) => r.name,
     },
+    { key: "data", label: "Data", value: (r) => (isSynthetic(r) ? "synthetic" : "measured"), render: (r) => h("span", { class: isSynthetic(r) ? "muted" : "", text: isSynthetic(r) ? "synthetic" : "measured" }) },
     { key: "material", label: "Material", value: (r) => materialLabel(r, byId) },
     { key: "source_format", label: "Format", value: (r) => (r.source_format || "").toUpperCase() },
     { key: "channels", label: "Channels", numeric: true, value: (r) => (r.channels ? r.channels.length : r.n_channels ?? null) },
