@@ -80,7 +80,7 @@ function materialForm(material, onDone, onCancel) {
       body[f.key] = x;
       if (f.key !== "thickness_mm" && x !== null) anyDynamic = true;
     }
-    body.properties_origin = originSelect.value || (anyDynamic ? "entered" : null);
+    body.properties_origin = anyDynamic ? originSelect.value || "entered" : null;
     if (!ok) return;
     submit.disabled = true;
     try {
