@@ -127,8 +127,9 @@ export async function request(method, path, opts = {}, retried = false) {
   }
   if (response.status === 401 && !retried) {
     const err = await errorFrom(response);
+    const hadToken = Boolean(getToken());
     setToken("");
-    const token = await askToken(getToken() ? "The token was not accepted." : err.detail);
+    const token = await askToken(hadToken ? "The saved token was not accepted; enter it again." : err.detail);
     if (token) return request(method, path, opts, true);
     throw err;
   }
@@ -192,8 +193,9 @@ export function upload(path, formData, onProgress, retried = false) {
         body = null;
       }
       if (xhr.status === 401 && !retried) {
+        const hadToken = Boolean(getToken());
         setToken("");
-        const t = await askToken((body && body.detail) || "A token is needed to upload.");
+        const t = await askToken(hadToken ? "The saved token was not accepted; enter it again." : (body && body.detail) || "A token is needed to upload.");
         if (t) {
           upload(path, formData, onProgress, true).promise.then(resolve, reject);
           return;
