@@ -13,6 +13,7 @@ import socket
 import subprocess
 import sys
 import time
+import tomllib
 import urllib.request
 from pathlib import Path
 
@@ -20,6 +21,7 @@ import pytest
 import yaml
 
 from havlab.config import Settings
+from tests.ops import wheelhouse
 
 REPO = Path(__file__).resolve().parents[2]
 DOCKERFILE = REPO / "docker" / "Dockerfile"
@@ -171,7 +173,7 @@ def _free_port() -> int:
 
 
 @pytest.mark.slow
-@pytest.mark.timeout(600)
+@pytest.mark.timeout(300)
 def test_dockerfile_steps_install_and_serve(tmp_path: Path) -> None:
     """Replays the Dockerfile: COPY the same paths, RUN the same commands in a fresh venv (no [test] extras),
     then `havlab serve` (the CMD) and the HEALTHCHECK command against it."""
@@ -187,12 +189,16 @@ def test_dockerfile_steps_install_and_serve(tmp_path: Path) -> None:
                 shutil.copyfile(REPO / src, target)
     env = {k: v for k, v in os.environ.items() if not k.startswith(("HAVLAB_", "VIRTUAL_ENV", "PYTHON"))}
     env["PATH"] = f"{app / '.venv' / 'bin'}:{os.environ['PATH']}"
+    # pip finds the already-installed versions as local wheels (see wheelhouse.py); the commands are unchanged
+    build_system = tomllib.loads((REPO / "pyproject.toml").read_text())["build-system"]["requires"]
+    wheelhouse.build(tmp_path / "wheels", ["havlab", "pip"], build_system)
+    env.update(PIP_NO_INDEX="1", PIP_FIND_LINKS=str(tmp_path / "wheels"))
     for script in _args("RUN"):
         if "pip install" not in script:
             continue  # user/group creation needs root and is not part of the install
         # `python` in the image is the base image's Python 3.11: here, the interpreter running the tests
         script = re.sub(r"^python ", f"{shlex.quote(sys.executable)} ", script)
-        subprocess.run(["bash", "-euo", "pipefail", "-c", script], cwd=app, env=env, check=True, timeout=540,
+        subprocess.run(["bash", "-euo", "pipefail", "-c", script], cwd=app, env=env, check=True, timeout=240,
                        capture_output=True)
     port = _free_port()
     cmd = json.loads(instructions()[-1][1])
