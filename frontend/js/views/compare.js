@@ -27,15 +27,20 @@ export function tableRows(ans) {
 }
 
 function simulatedFigure(bandsHz, measured, simulated) {
+  // One colour per material: the measured ride (solid, markers) and its model curve (dashed) match.
+  const colour = new Map();
+  const colourOf = (material) => {
+    if (!colour.has(material)) colour.set(material, COLORS[colour.size % COLORS.length]);
+    return colour.get(material);
+  };
   const data = [];
-  measured.forEach((m, i) => data.push({ type: "scatter", mode: "lines+markers", x: m.x, y: m.y, name: `measured: ${m.name}`, line: { color: COLORS[i % COLORS.length], width: 2 }, marker: { size: 6 } }));
-  simulated.forEach((s, i) => data.push({ type: "scatter", mode: "lines", x: s.x, y: s.y, name: `model: ${s.name}`, line: { color: s.bare ? "#495057" : COLORS[i % COLORS.length], width: 1.5, dash: s.bare ? "dot" : "dash" } }));
+  measured.forEach((m) => data.push({ type: "scatter", mode: "lines+markers", x: m.x, y: m.y, name: `measured: ${m.name}`, line: { color: colourOf(m.material), width: 2 }, marker: { size: 6 } }));
+  simulated.forEach((s) => data.push({ type: "scatter", mode: "lines", x: s.x, y: s.y, name: `model: ${s.name}`, line: { color: s.bare ? "#495057" : colourOf(s.material), width: 1.5, dash: s.bare ? "dot" : "dash" } }));
   return {
     data,
     layout: {
       xaxis: { title: { text: "frequency [Hz] (third-octave band centres)" }, type: "log" },
       yaxis: { title: { text: "transmissibility handle → fingers [1]" }, type: "log" },
-      shapes: [{ type: "line", xref: "paper", x0: 0, x1: 1, y0: 1, y1: 1, line: { color: "#adb5bd", width: 1 } }],
     },
   };
 }
@@ -188,9 +193,9 @@ async function render(root, ctx) {
     const seen = new Set();
     for (const r of tableRows(ans)) {
       const m = r.material_id ? byId.get(r.material_id) : materials.find((x) => x.name === r.material);
-      if (m && !seen.has(m.id) && m.mass_kg && m.stiffness_n_per_m && m.damping_ns_per_m !== null && m.damping_ns_per_m !== undefined) {
+      if (hand && m && !seen.has(m.id) && m.mass_kg && m.stiffness_n_per_m && m.damping_ns_per_m !== null && m.damping_ns_per_m !== undefined) {
         seen.add(m.id);
-        models.push({ name: `5-DOF with ${m.name}`, set: withIsolator(hand, m) });
+        models.push({ name: `5-DOF with ${m.name}`, material: m.name, set: withIsolator(hand, m) });
       }
     }
     const missing = [...new Set(tableRows(ans).map((r) => r.material).filter((name) => name && !models.some((m) => m.name === `5-DOF with ${name}`)))];
@@ -201,7 +206,7 @@ async function render(root, ctx) {
       if (models.length) {
         try {
           const resp = await api.post("/api/simulations/frequency-response", { parameter_sets: models.map((m) => ({ values: m.set })), frequencies: { start_hz: 1, stop_hz: 2000, n: 300 } });
-          models.forEach((m, i) => simulated.push({ name: m.name, ...fingersTransmissibility(resp, i) }));
+          models.forEach((m, i) => simulated.push({ name: m.name, material: m.material, ...fingersTransmissibility(resp, i) }));
         } catch (err) {
           simError = err;
         }
@@ -217,7 +222,7 @@ async function render(root, ctx) {
         { name: "RMS unweighted", y: these.map((r) => r.rms_m_per_s2), text: these.map((r) => (r.baseline || r.reduction_percent === null ? "" : `−${num(r.reduction_percent, 3)} %`)) },
         { name: "a_hw (Wh)", y: these.map((r) => r.weighted_rms_m_per_s2), text: these.map((r) => (r.baseline || r.weighted_reduction_percent === null ? "" : `−${num(r.weighted_reduction_percent, 3)} %`)) },
       ], { yTitle: `RMS acceleration, ${channel} [m/s²]` }), { title: `RMS acceleration per ride (${channel})`, filename: "havlab-comparison-rms", height: 340 }));
-      const measured = these.filter((r) => !r.baseline && Array.isArray(r.band_transmissibility)).map((r) => ({ name: `${r.label} (${channel})`, x: ans.band_nominal_hz || [], y: r.band_transmissibility }));
+      const measured = these.filter((r) => !r.baseline && Array.isArray(r.band_transmissibility)).map((r) => ({ name: `${r.label} (${channel})`, material: r.material, x: ans.band_nominal_hz || [], y: r.band_transmissibility }));
       replace(trPanel, h("h2", { id: "tr-cmp-title", text: "Transmissibility: measured vs. model" }),
         h("p", { class: "muted", text: "Measured: third-octave band RMS of each isolator ride over that of the baseline ride (same channel). Model: |X_fingers / X_handle| of the 5-DOF chain with the material's m5, k5, c5 on the paper's 4-DOF hand; the bare 4-DOF hand grips the handle directly, so its ratio is 1." }),
         missing.length ? note("info", `No model curve for ${missing.join(", ")}: the material has no mass, stiffness and damping yet (Materials view).`) : null,
