@@ -96,7 +96,7 @@ def test_fit_recovers_the_isolator_and_stores_it(client: TestClient, rides: dict
     source = f"fitted from recordings {rides['bare']['id']} and {rides['iso']['id']}"
     assert out["properties_source"] == source
     gel = client.get(f"/api/materials/{rides['material']['id']}").json()
-    assert gel["properties_origin"] == "fitted"
+    assert gel["properties_origin"] == "fitted" and gel["properties_source"] == source
     assert gel["stiffness_n_per_m"] == out["stiffness_n_per_m"] and gel["damping_ns_per_m"] == out["damping_ns_per_m"]
     assert source in gel["notes"]
     fig = client.post("/api/isolators/fit?format=plotly", json={**body, "store": False}).json()

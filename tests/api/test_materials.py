@@ -21,6 +21,7 @@ def test_seed_materials_present(client: TestClient) -> None:
     assert (paper["mass_kg"], paper["stiffness_n_per_m"], paper["damping_ns_per_m"]) == (
         PAPER_ISOLATOR["mass_kg"], PAPER_ISOLATOR["stiffness_n_per_m"], PAPER_ISOLATOR["damping_ns_per_m"])
     assert paper["properties_origin"] == "paper"
+    assert paper["properties_source"] == "paper Table 1 row 5 (m5, k5, c5)"
     rubber = mats["Silicon rubber 2 mm"]
     assert rubber["stiffness_n_per_m"] is None and rubber["properties_origin"] is None
     assert rubber["thickness_mm"] == 2.0
@@ -31,6 +32,7 @@ def test_create_get_patch_delete(client: TestClient) -> None:
     assert r.status_code == 201, r.text
     m = r.json()
     assert m["name"] == "Gel 3 mm" and m["properties_origin"] == "entered" and m["n_recordings"] == 0
+    assert m["properties_source"] == "entered by a user"
     assert m["created_at"].endswith("Z")
     mid = m["id"]
     assert client.get(f"/api/materials/{mid}").json() == m

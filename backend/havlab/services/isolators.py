@@ -251,6 +251,7 @@ def _write_material(session: Session, m: Material, fit_out: dict[str, Any], sour
     if m.mass_kg is None:
         m.mass_kg = PAPER_ISOLATOR["mass_kg"]
     m.properties_origin = "fitted"
+    m.properties_source = source
     line = (f"Dynamic properties {source}: k = {fit_out['stiffness_n_per_m']:.5g} ± "
             f"{fit_out['stiffness_uncertainty_n_per_m']:.2g} N/m, c = {fit_out['damping_ns_per_m']:.5g} ± "
             f"{fit_out['damping_uncertainty_ns_per_m']:.2g} N s/m (hand {fit_out['hand']}, "

@@ -67,6 +67,8 @@ def create_material(session: Session, values: dict[str, Any]) -> Material:
     _check_name_free(session, values["name"])
     if values.get("properties_origin") is None and any(values.get(f) is not None for f in DYNAMIC_FIELDS):
         values = {**values, "properties_origin": "entered"}
+    if values.get("properties_origin") == "entered" and not values.get("properties_source"):
+        values = {**values, "properties_source": "entered by a user"}
     row = Material(**values)
     session.add(row)
     session.commit()
@@ -81,6 +83,8 @@ def update_material(session: Session, row: Material, changes: dict[str, Any]) ->
         _check_name_free(session, changes["name"], exclude_id=row.id)
     if changes.get("properties_origin") is None and any(changes.get(f) is not None for f in DYNAMIC_FIELDS):
         changes = {**changes, "properties_origin": "entered"}
+    if changes.get("properties_origin") == "entered" and not changes.get("properties_source"):
+        changes = {**changes, "properties_source": "entered by a user"}
     if "notes" in changes and changes["notes"] is None:
         changes["notes"] = ""
     for key, value in changes.items():

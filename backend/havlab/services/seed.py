@@ -19,6 +19,7 @@ SEED_MATERIALS: tuple[dict[str, object], ...] = (
         "stiffness_n_per_m": PAPER_ISOLATOR["stiffness_n_per_m"],
         "damping_ns_per_m": PAPER_ISOLATOR["damping_ns_per_m"],
         "properties_origin": "paper",
+        "properties_source": "paper Table 1 row 5 (m5, k5, c5)",
         "notes": f"m5, k5, c5 of {PAPER_SOURCE}.",
     },
 )

@@ -80,6 +80,8 @@ class Material(Base):
     damping_ns_per_m: Mapped[float | None] = mapped_column(Float)
     #: where the dynamic properties came from: "entered", "paper", "fitted" (null: none known)
     properties_origin: Mapped[str | None] = mapped_column(String(20))
+    #: provenance in words, e.g. "paper Table 1 row 5" or "fitted from recordings 12 and 13"
+    properties_source: Mapped[str | None] = mapped_column(String(300))
     notes: Mapped[str] = mapped_column(Text, default="")
     created_at: Mapped[datetime] = mapped_column(UTCDateTime, default=utcnow)
     updated_at: Mapped[datetime] = mapped_column(UTCDateTime, default=utcnow, onupdate=utcnow)

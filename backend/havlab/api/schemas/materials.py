@@ -22,6 +22,7 @@ class MaterialCreate(BodyModel):
     properties_origin: Origin | None = Field(
         default=None, description='where the dynamic properties come from; default "entered" when any is given'
     )
+    properties_source: str | None = Field(default=None, max_length=300, description="provenance in words")
     notes: str = Field(default="", max_length=10_000)
 
 
@@ -32,6 +33,7 @@ class MaterialUpdate(BodyModel):
     stiffness_n_per_m: float | None = Field(default=None, gt=0)
     damping_ns_per_m: float | None = Field(default=None, ge=0)
     properties_origin: Origin | None = None
+    properties_source: str | None = Field(default=None, max_length=300)
     notes: str | None = Field(default=None, max_length=10_000)
 
 
@@ -43,6 +45,7 @@ class MaterialPublic(OrmModel):
     stiffness_n_per_m: float | None
     damping_ns_per_m: float | None
     properties_origin: str | None
+    properties_source: str | None = Field(default=None, description='e.g. "fitted from recordings 12 and 13"')
     notes: str
     n_recordings: int = Field(default=0, description="recordings made with this material on the handle")
     created_at: datetime
