@@ -52,7 +52,8 @@ def test_predict_bare_and_with_material(client: TestClient, rides: dict[str, Any
     assert out["isolator"]["stiffness_n_per_m"] == paper["stiffness_n_per_m"]
     assert len(out["preview"]["time_s"]) == len(out["preview"]["isolated_m_per_s2"]["fingers"]) <= 2000
     # the two solvers on the start of the ride: at 5120 Hz on this broadband ride the first-order hold of the time
-    # path costs 6.7 % of the peak and 6.4 % in RMS (measured); at 51.2 kHz it is below 1e-3 (tests/isolators/test_ride.py)
+    # path costs 6.7 % of the peak and 6.4 % in RMS (measured); at 51.2 kHz it is below 1e-3
+    # (tests/isolators/test_ride.py)
     check = out["solver_check"]
     assert check["n_samples"] == 32768 and 0 < check["relative_to_peak"] < 0.1 and check["rms_relative"] < 0.1
     again = client.post("/api/isolators/predict", json={"recording_id": rides["bare"]["id"],
