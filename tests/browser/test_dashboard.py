@@ -285,6 +285,33 @@ def test_material_in_use_explains_the_409(page: Any, api_call: Any) -> None:
     assert all("status of 409" in p for p in page.problems), page.problems
 
 
+def test_duplicate_material_name_is_explained_next_to_the_field(page: Any) -> None:
+    page.goto("/#/materials?edit=new")
+    expect = _expect()
+    page.fill("form.material-form input[name=name]", "Paper isolator (Table 1)")
+    page.fill("form.material-form input[name=mass_kg]", "-1")
+    page.click("form.material-form button[type=submit]")
+    mass_field = page.locator("form.material-form .field", has=page.locator("input[name=mass_kg]"))
+    expect(mass_field.locator(".field-error")).to_have_text("Must be > 0.")  # checked before sending
+    page.fill("form.material-form input[name=mass_kg]", "")
+    page.click("form.material-form button[type=submit]")
+    name_error = page.locator("form.material-form .field-error").first
+    expect(name_error).to_contain_text("Paper isolator (Table 1)")
+    expect(page.locator("form.material-form .alert-error")).to_contain_text("Not added")
+    assert all("status of 409" in p for p in page.problems), page.problems
+
+
+def test_delete_a_recording_from_its_page(page: Any, api_call: Any) -> None:
+    target = next(r for r in api_call("GET", "/api/recordings")["items"] if r["name"] == "throttled")
+    page.goto(f"/#/recording/{target['id']}")
+    expect = _expect()
+    page.click("text=Delete recording")
+    page.click("text=Yes, delete it and its samples")
+    expect(page.locator("h1")).to_have_text("Recordings")
+    assert target["id"] not in [r["id"] for r in api_call("GET", "/api/recordings")["items"]]
+    _no_problems(page)
+
+
 @pytest.mark.parametrize("view", ["recordings", "models", "compare", "materials"])
 def test_every_view_without_console_errors(page: Any, view: str, screenshot: Any) -> None:
     page.goto(f"/#/{view}")
