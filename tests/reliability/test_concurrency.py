@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import os
 import random
+import subprocess
+import sys
 import threading
 import time
 from collections import Counter
@@ -20,10 +22,13 @@ from pathlib import Path
 import httpx
 import numpy as np
 import pytest
+from sqlalchemy import select
 
+from havlab.store import files as store_files
 from havlab.store import samples as store_samples
 from havlab.store.check import check
 from havlab.store.db import Database
+from havlab.store.tables import RecordingRow
 from tests.reliability.server import LiveServer, csv_bytes, csv_values, sha256, upload
 
 pytestmark = pytest.mark.slow
@@ -159,3 +164,75 @@ def test_eight_clients_at_once(tmp_path: Path) -> None:
         print(f"concurrency: {len(expected)} client recordings + {len(shared)} shared intact (sha256 + samples)")
     finally:
         server.kill()
+
+
+def _havlab(args: list[str], data_dir: Path) -> subprocess.CompletedProcess[str]:
+    env = {**{k: v for k, v in os.environ.items() if not k.startswith("HAVLAB_")}, "HAVLAB_DATA_DIR": str(data_dir)}
+    return subprocess.run([str(Path(sys.executable).with_name("havlab")), *args], env=env, capture_output=True,
+                          text=True, timeout=300)
+
+
+def _assert_intact(url: str, contents: dict[str, bytes], must_have: set[int]) -> int:
+    """Every recording in the database at `url` equals a known upload (file sha256 and samples); returns the count."""
+    database = Database.from_url(url)
+    try:
+        with database.session() as session:
+            report = check(session, deep=True)
+            assert report.ok, report.problems
+            rows = {rid: sha for rid, sha in session.execute(select(RecordingRow.id, RecordingRow.sha256))}
+            assert must_have <= set(rows), f"missing {must_have - set(rows)}"
+            for rid, sha in rows.items():
+                assert sha256(b"".join(store_files.iter_file(session, rid))) == sha
+                values = csv_values(contents[sha])
+                for ch in range(values.shape[0]):
+                    np.testing.assert_array_equal(store_samples.load_channel(session, rid, ch, dtype=np.float32),
+                                                  values[ch], err_msg=f"recording {rid} channel {ch}")
+            return len(rows)
+    finally:
+        database.dispose()
+
+
+def test_backup_while_clients_write_round_trips(tmp_path: Path) -> None:
+    """`havlab backup` taken while four clients upload and delete is a consistent store (no torn recording,
+    everything pinned before it is in it) and `havlab restore` brings exactly that back (issue 8.7 under load)."""
+    server = LiveServer(tmp_path / "live")
+    server.start()
+    try:
+        pinned: list[int] = []
+        contents: dict[str, bytes] = {}
+        with server.client() as c:
+            for i in range(3):
+                body = csv_bytes(n=30000, seed=700 + i)
+                r = upload(c, body, filename=f"pinned-{i}.csv")
+                assert r.status_code == 201, r.text
+                pinned.append(r.json()["id"])
+                contents[sha256(body)] = body
+        started = time.monotonic()
+        clients = [Client(i, server, started + 600.0, pinned) for i in range(4)]  # until the backup is done
+        threads = [threading.Thread(target=cl.run) for cl in clients]
+        for t in threads:
+            t.start()
+        time.sleep(2.0)
+        backup = tmp_path / "backup.db"
+        made = _havlab(["backup", str(backup)], server.data_dir)
+        backup_done = time.monotonic() - started
+        for cl in clients:
+            cl.deadline = time.monotonic() + 1.0
+        for t in threads:
+            t.join(300)
+        assert made.returncode == 0, made.stdout + made.stderr
+        assert all(t.is_alive() is False for t in threads)
+        errors = [e for cl in clients for e in cl.errors]
+        assert not errors, "\n".join(errors[:20])
+        for cl in clients:
+            contents.update(cl.contents)
+        in_backup = _assert_intact(f"sqlite:///{backup}", contents, set(pinned))
+    finally:
+        server.kill()
+    restored_dir = tmp_path / "restored"
+    restored = _havlab(["restore", str(backup)], restored_dir)
+    assert restored.returncode == 0, restored.stdout + restored.stderr
+    n = _assert_intact(f"sqlite:///{restored_dir / 'havlab.db'}", contents, set(pinned))
+    assert n == in_backup
+    print(f"\nbackup under load: {sum(sum(cl.counts.values()) for cl in clients)} requests by 4 clients, backup "
+          f"after {backup_done:.1f} s holds {in_backup} intact recordings; restore round-trips them")
