@@ -23,7 +23,7 @@ import statistics
 import sys
 import tempfile
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -42,6 +42,9 @@ DRAWN_JS = """() => {
   return Boolean(path && (path.getAttribute('d') || '').length > 100 && status
                  && status.textContent.includes(' points for '));
 }"""
+#: the metrics table and the spectrum plot are there too (the page's other two computations are done)
+COMPLETE_JS = """() => Boolean(document.querySelector('#metrics-table')
+  && document.querySelector('section[aria-labelledby="spec-title"] .js-plotly-plot .main-svg'))"""
 
 
 @dataclass(frozen=True)
@@ -55,14 +58,16 @@ class Run:
     server_cpu_s: float
     status: str
     problems: list[str]
+    complete_s: float | None = None
 
 
 def _cpu_snapshot(exclude: int) -> dict[int, float]:
     return {p: process_cpu_s([p]) for p in descendants(os.getpid(), exclude=exclude)}
 
 
-def open_page(context: Any, url: str, rid: int, server: Server, timeout_s: float) -> Run:
-    """Open the recording page in `context` and wait for the drawn time plot."""
+def open_page(context: Any, url: str, rid: int, server: Server, timeout_s: float, *, complete: bool = False) -> Run:
+    """Open the recording page in `context` and wait for the drawn time plot (`complete`: then also for the
+    metrics table and the spectrum, so that the server has cached them before the next open)."""
     before, srv0 = _cpu_snapshot(server.pid), server.cpu_s()
     page = context.new_page()
     problems: list[str] = []
@@ -76,7 +81,11 @@ def open_page(context: Any, url: str, rid: int, server: Server, timeout_s: float
         status = page.locator('section[aria-label="Time signal"] .plot-status').inner_text()
         after = _cpu_snapshot(server.pid)
         browser_cpu = sum(v - before.get(p, 0.0) for p, v in after.items())
-        return Run(drawn_ms / 1e3, dcl_ms / 1e3, browser_cpu, server.cpu_s() - srv0, status, problems)
+        run = Run(drawn_ms / 1e3, dcl_ms / 1e3, browser_cpu, server.cpu_s() - srv0, status, problems)
+        if complete:
+            page.wait_for_function(COMPLETE_JS, timeout=600e3, polling=100)
+            run = replace(run, complete_s=page.evaluate("() => performance.now()") / 1e3)
+        return run
     finally:
         page.close()
 
@@ -107,7 +116,7 @@ def main(argv: list[str] | None = None) -> int:
                 fresh: list[Run] = []
                 for _ in range(1 + runs):  # a new context each time: empty HTTP cache
                     context = browser.new_context(viewport={"width": 1280, "height": 800})
-                    fresh.append(open_page(context, server.url, rid, server, 120.0))
+                    fresh.append(open_page(context, server.url, rid, server, 120.0, complete=not fresh))
                     if len(fresh) < 1 + runs:
                         context.close()
                 cached = [open_page(context, server.url, rid, server, 120.0) for _ in range(runs)]  # same context
@@ -128,6 +137,7 @@ def main(argv: list[str] | None = None) -> int:
     print(line("first open (empty caches everywhere)", [cold]))
     print(line(f"new browser context, server caches warm ({len(warm)})", warm))
     print(line(f"re-open in the same context (HTTP cache) ({len(cached)})", cached))
+    print(f"  first open: metrics table and spectrum (computed from all samples) done after {cold.complete_s:.2f} s")
     print(f"  status line: {cold.status}")
     print("  DCL = DOMContentLoaded (after plotly.min.js ran); CPU = user+system of all Chromium processes / the "
           "server during the open")
