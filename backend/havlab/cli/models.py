@@ -8,8 +8,6 @@ import sys
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from havlab.biodynamics import (
     EXCITATIONS,
     PRESETS,
@@ -19,10 +17,10 @@ from havlab.biodynamics import (
     frequency_response,
     get_preset,
     modes,
-    static_deflection,
     time_response,
 )
 from havlab.cli._output import print_json, print_table
+from havlab.services.simulate import frequency_response_result, modes_result, time_response_result
 
 PARAMETER_KEYS = ("name", "segment_names", "masses_kg", "damping_ns_per_m", "stiffness_n_per_m")
 
@@ -78,39 +76,14 @@ def _simulate_dict(args: argparse.Namespace) -> dict[str, Any]:
         params, args.input, amplitude=amplitude, duration_s=args.duration_s, sample_rate_hz=args.sample_rate_hz,
         excitation=args.excitation, frequency_hz=args.frequency_hz, start_hz=args.start_hz, end_hz=args.end_hz,
     )
-    out: dict[str, Any] = {
+    return {
         "parameter_set": params.name,
         "excitation": r.excitation,
         "input": {"kind": r.input_kind, "amplitude": amplitude, "unit": r.input_unit, "duration_s": args.duration_s,
                   "sample_rate_hz": args.sample_rate_hz, "frequency_hz": args.frequency_hz,
                   "start_hz": args.start_hz, "end_hz": args.end_hz},
-        "segments": [
-            {
-                "index": m.index,
-                "name": m.name,
-                "peak_acceleration_m_per_s2": m.peak_acceleration_m_per_s2,
-                "time_of_peak_s": m.time_of_peak_s,
-                "settling_time_s": m.settling_time_s,
-                "rms_acceleration_m_per_s2": m.rms_acceleration_m_per_s2,
-                "final_acceleration_m_per_s2": m.final_acceleration_m_per_s2,
-                "final_displacement_m": m.final_displacement_m,
-                "solver_max_difference_m_per_s2": m.solver_max_difference_m_per_s2,
-            }
-            for m in r.metrics
-        ],
-        "solver_max_difference": r.solver_max_difference,
-        "solver_max_difference_m_per_s2": r.solver_max_difference_m_per_s2,
-        "solver": {
-            "ivp_method": r.solver.ivp_method,
-            "ivp_rtol": r.solver.ivp_rtol,
-            "ivp_atol": list(r.solver.ivp_atol),
-            "ivp_function_evaluations": r.solver.ivp_nfev,
-            "discretisation": r.solver.discretisation,
-        },
+        **time_response_result(params, r, amplitude=amplitude),
     }
-    if args.input == "step" and args.excitation == "force":
-        out["static_deflection_m"] = static_deflection(params, amplitude).tolist()
-    return out
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
@@ -133,32 +106,11 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
-def _phase_deg(z: np.ndarray) -> list[float]:
-    return np.degrees(np.angle(z)).tolist()
-
-
 def _cmd_frequency_response(args: argparse.Namespace) -> int:
     params = _parameters(args)
     f = frequency_grid(args.start_hz, args.stop_hz, args.n_frequencies)
     r = frequency_response(params, f)
-    out = {
-        "parameter_set": params.name,
-        "frequencies_hz": f.tolist(),
-        "segments": [
-            {
-                "index": i + 1,
-                "name": name,
-                "transmissibility_magnitude": np.abs(r.transmissibility[i]).tolist(),
-                "transmissibility_phase_deg": _phase_deg(r.transmissibility[i]),
-                "accelerance_magnitude_m_per_s2_per_n": np.abs(r.accelerance_m_per_s2_per_n[i]).tolist(),
-            }
-            for i, name in enumerate(params.segment_names)
-        ],
-        "impedance_magnitude_ns_per_m": np.abs(r.impedance_ns_per_m).tolist(),
-        "impedance_phase_deg": _phase_deg(r.impedance_ns_per_m),
-        "apparent_mass_magnitude_kg": np.abs(r.apparent_mass_kg).tolist(),
-        "apparent_mass_phase_deg": _phase_deg(r.apparent_mass_kg),
-    }
+    out = {"parameter_set": params.name, "frequencies_hz": f.tolist(), **frequency_response_result(params, r)}
     if args.json:
         print_json(out)
         return 0
@@ -175,25 +127,7 @@ def _cmd_frequency_response(args: argparse.Namespace) -> int:
 def _cmd_modes(args: argparse.Namespace) -> int:
     params = _parameters(args)
     r = modes(params, excitation=args.excitation)
-    out = {
-        "parameter_set": params.name,
-        "excitation": r.excitation,
-        "segment_names": list(r.segment_names),
-        "undamped": [
-            {"mode": j + 1, "natural_frequency_hz": float(fr), "shape": r.mode_shapes[:, j].tolist()}
-            for j, fr in enumerate(r.undamped_frequencies_hz)
-        ],
-        "damped": [
-            {"natural_frequency_hz": d.natural_frequency_hz, "damped_frequency_hz": d.damped_frequency_hz,
-             "damping_ratio": d.damping_ratio, "eigenvalue": [d.eigenvalue_real, d.eigenvalue_imag]}
-            for d in r.damped
-        ],
-        "overdamped": [
-            {"eigenvalue_per_s": o.eigenvalue, "time_constant_s": o.time_constant_s,
-             "corner_frequency_hz": o.corner_frequency_hz}
-            for o in r.overdamped
-        ],
-    }
+    out = {"parameter_set": params.name, **modes_result(r)}
     if args.json:
         print_json(out)
         return 0

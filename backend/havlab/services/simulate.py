@@ -9,6 +9,7 @@ exhaust memory or CPU; beyond a cap the answer is a 422 naming the field.
 from __future__ import annotations
 
 import math
+from dataclasses import asdict
 from typing import Any
 
 import numpy as np
@@ -16,6 +17,8 @@ from sqlalchemy.orm import Session
 
 from havlab.biodynamics import (
     PRESETS,
+    FrequencyResponse,
+    Modes,
     ParameterError,
     ParameterSet,
     TimeResponse,
@@ -163,26 +166,22 @@ def _check_samples(n: int, fs: float) -> None:
             f"duration_s <= {(MAX_TIME_SAMPLES - 1) / fs:g} s)", loc=["body", "duration_s"])  # fmt: skip
 
 
-def _model_result(ps: ParameterSet, info: dict[str, Any], r: TimeResponse, stride: int, amplitude: float,
-                  force_step: bool) -> dict[str, Any]:  # fmt: skip
+def time_response_result(ps: ParameterSet, r: TimeResponse, *, amplitude: float,
+                         stride: int | None = None) -> dict[str, Any]:  # fmt: skip
+    """JSON-ready result of one model's time response (no session: `havlab simulate` uses it too).
+
+    Per-segment metrics [m/s^2, s, m] (with `stride`, also every stride-th sample of the acceleration [m/s^2] and
+    displacement [m]), the difference between the two solvers, their settings, and for a force step the static
+    deflection K^-1 b F [m] (else None).
+    """
+    segments = [asdict(m) for m in r.metrics]
+    if stride is not None:
+        for i, seg in enumerate(segments):
+            seg["acceleration_m_per_s2"] = r.acceleration_m_per_s2[i, ::stride].tolist()
+            seg["displacement_m"] = r.displacement_m[i, ::stride].tolist()
+    force_step = r.input_kind == "step" and r.excitation == "force"
     return {
-        "parameter_set": info,
-        "segments": [
-            {
-                "index": m.index,
-                "name": m.name,
-                "peak_acceleration_m_per_s2": m.peak_acceleration_m_per_s2,
-                "time_of_peak_s": m.time_of_peak_s,
-                "settling_time_s": m.settling_time_s,
-                "rms_acceleration_m_per_s2": m.rms_acceleration_m_per_s2,
-                "final_acceleration_m_per_s2": m.final_acceleration_m_per_s2,
-                "final_displacement_m": m.final_displacement_m,
-                "solver_max_difference_m_per_s2": m.solver_max_difference_m_per_s2,
-                "acceleration_m_per_s2": r.acceleration_m_per_s2[i, ::stride].tolist(),
-                "displacement_m": r.displacement_m[i, ::stride].tolist(),
-            }
-            for i, m in enumerate(r.metrics)
-        ],
+        "segments": segments,
         "solver_max_difference": r.solver_max_difference,
         "solver_max_difference_m_per_s2": r.solver_max_difference_m_per_s2,
         "solver": {
@@ -195,6 +194,11 @@ def _model_result(ps: ParameterSet, info: dict[str, Any], r: TimeResponse, strid
         },
         "static_deflection_m": static_deflection(ps, amplitude).tolist() if force_step else None,
     }
+
+
+def _model_result(ps: ParameterSet, info: dict[str, Any], r: TimeResponse, stride: int,
+                  amplitude: float) -> dict[str, Any]:  # fmt: skip
+    return {"parameter_set": info, **time_response_result(ps, r, amplitude=amplitude, stride=stride)}
 
 
 def simulate_time_response(session: Session, request: dict[str, Any]) -> dict[str, Any]:
@@ -234,8 +238,7 @@ def simulate_time_response(session: Session, request: dict[str, Any]) -> dict[st
     first = results[0]
     n = first.time_s.size
     stride = max(1, math.ceil(n / int(request.get("max_points", 4000))))
-    force_step = kind == "step" and excitation == "force"
-    out = _model_result(models[0][0], models[0][1], first, stride, amplitude, force_step)
+    out = _model_result(models[0][0], models[0][1], first, stride, amplitude)
     out.update(
         excitation=excitation,
         input={"kind": kind, "amplitude": amplitude, "unit": first.input_unit, "frequency_hz": spec.get("frequency_hz"),
@@ -246,7 +249,7 @@ def simulate_time_response(session: Session, request: dict[str, Any]) -> dict[st
         stride=stride,
         time_s=first.time_s[::stride].tolist(),
         input_values=first.input[::stride].tolist(),
-        comparisons=[_model_result(ps, info, r, stride, amplitude, force_step)
+        comparisons=[_model_result(ps, info, r, stride, amplitude)
                      for (ps, info), r in zip(models[1:], results[1:], strict=True)],
     )
     return out
@@ -255,6 +258,27 @@ def simulate_time_response(session: Session, request: dict[str, Any]) -> dict[st
 # ---------------------------------------------------------------- frequency response
 def _deg(z: np.ndarray) -> list[float]:
     return np.degrees(np.angle(z)).tolist()
+
+
+def frequency_response_result(ps: ParameterSet, r: FrequencyResponse) -> dict[str, Any]:
+    """JSON-ready FRFs of one model (no session: `havlab frequency-response` uses it too): per segment the
+    transmissibility X_i / X_n and accelerance [m/s^2/N] (magnitude, phase [deg]); the driving-point impedance
+    [N s/m] and apparent mass [kg] at the handle."""
+    return {
+        "segments": [
+            {"index": i + 1, "name": name,
+             "transmissibility_magnitude": np.abs(r.transmissibility[i]).tolist(),
+             "transmissibility_phase_deg": _deg(r.transmissibility[i]),
+             "accelerance_magnitude_m_per_s2_per_n": np.abs(r.accelerance_m_per_s2_per_n[i]).tolist(),
+             "accelerance_phase_deg": _deg(r.accelerance_m_per_s2_per_n[i])}
+            for i, name in enumerate(ps.segment_names)
+        ],
+        "impedance_magnitude_ns_per_m": np.abs(r.impedance_ns_per_m).tolist(),
+        "impedance_phase_deg": _deg(r.impedance_ns_per_m),
+        "impedance_real_ns_per_m": r.impedance_ns_per_m.real.tolist(),
+        "apparent_mass_magnitude_kg": np.abs(r.apparent_mass_kg).tolist(),
+        "apparent_mass_phase_deg": _deg(r.apparent_mass_kg),
+    }  # fmt: skip
 
 
 def _frequencies(request: dict[str, Any]) -> np.ndarray:
@@ -306,22 +330,7 @@ def simulate_frequency_response(session: Session, request: dict[str, Any]) -> di
     for ps, info in models:
         r = frequency_response(ps, f)
         _finite(ps.name, r.transmissibility, r.accelerance_m_per_s2_per_n, r.impedance_ns_per_m)
-        results.append({
-            "parameter_set": info,
-            "segments": [
-                {"index": i + 1, "name": name,
-                 "transmissibility_magnitude": np.abs(r.transmissibility[i]).tolist(),
-                 "transmissibility_phase_deg": _deg(r.transmissibility[i]),
-                 "accelerance_magnitude_m_per_s2_per_n": np.abs(r.accelerance_m_per_s2_per_n[i]).tolist(),
-                 "accelerance_phase_deg": _deg(r.accelerance_m_per_s2_per_n[i])}
-                for i, name in enumerate(ps.segment_names)
-            ],
-            "impedance_magnitude_ns_per_m": np.abs(r.impedance_ns_per_m).tolist(),
-            "impedance_phase_deg": _deg(r.impedance_ns_per_m),
-            "impedance_real_ns_per_m": r.impedance_ns_per_m.real.tolist(),
-            "apparent_mass_magnitude_kg": np.abs(r.apparent_mass_kg).tolist(),
-            "apparent_mass_phase_deg": _deg(r.apparent_mass_kg),
-        })  # fmt: skip
+        results.append({"parameter_set": info, **frequency_response_result(ps, r)})
     ratios = []
     for i, j in pairs:
         ir = insertion_ratio(models[i][0], models[j][0], f)
@@ -335,13 +344,10 @@ def simulate_frequency_response(session: Session, request: dict[str, Any]) -> di
 
 
 # ---------------------------------------------------------------- modes
-def simulate_modes(session: Session, request: dict[str, Any]) -> dict[str, Any]:
-    """Undamped natural frequencies and shapes, damped modes and over-damped roots of one model."""
-    ps, info = resolve_parameter_set(session, request["parameter_set"], ["body", "parameter_set"])
-    r = modes(ps, excitation=request.get("excitation", "force"))
-    _finite(ps.name, r.undamped_frequencies_hz, r.mode_shapes)
+def modes_result(r: Modes) -> dict[str, Any]:
+    """JSON-ready modes of one model (no session: `havlab modes` uses it too): undamped natural frequencies [Hz]
+    and shapes, damped modes (eigenvalues [1/s]) and over-damped real roots."""
     return {
-        "parameter_set": info,
         "excitation": r.excitation,
         "segment_names": list(r.segment_names),
         "undamped": [{"mode": j + 1, "natural_frequency_hz": float(fr), "shape": r.mode_shapes[:, j].tolist()}
@@ -352,3 +358,11 @@ def simulate_modes(session: Session, request: dict[str, Any]) -> dict[str, Any]:
         "overdamped": [{"eigenvalue_per_s": o.eigenvalue, "time_constant_s": o.time_constant_s,
                         "corner_frequency_hz": o.corner_frequency_hz} for o in r.overdamped],
     }
+
+
+def simulate_modes(session: Session, request: dict[str, Any]) -> dict[str, Any]:
+    """Undamped natural frequencies and shapes, damped modes and over-damped roots of one model."""
+    ps, info = resolve_parameter_set(session, request["parameter_set"], ["body", "parameter_set"])
+    r = modes(ps, excitation=request.get("excitation", "force"))
+    _finite(ps.name, r.undamped_frequencies_hz, r.mode_shapes)
+    return {"parameter_set": info, **modes_result(r)}
