@@ -3,27 +3,16 @@
 from __future__ import annotations
 
 import json
-import math
 import sys
 from collections.abc import Sequence
 from typing import Any
 
-
-def _clean(obj: Any) -> Any:
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [_clean(v) for v in obj]
-    if hasattr(obj, "tolist"):
-        return _clean(obj.tolist())
-    return obj
+from havlab.services.jsonsafe import json_safe
 
 
 def print_json(obj: Any) -> None:
     """Print `obj` as JSON (numpy arrays as lists, non-finite floats as null)."""
-    json.dump(_clean(obj), sys.stdout, indent=2)
+    json.dump(json_safe(obj), sys.stdout, indent=2)
     sys.stdout.write("\n")
 
 

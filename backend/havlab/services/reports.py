@@ -25,6 +25,7 @@ from havlab import __version__
 from havlab.plots.reports import reduction_figure
 from havlab.plots.signals import comparison_figure
 from havlab.services.compare import compare
+from havlab.services.jsonsafe import json_safe
 
 CSV_COLUMNS = ("role", "recording_id", "label", "material", "channel", "baseline_channel", "rms_m_per_s2",
                "reduction_percent", "weighted_rms_m_per_s2", "weighted_reduction_percent", "tr_m", "tr_h")
@@ -56,16 +57,6 @@ def _table(headers: Sequence[str], rows: Sequence[Sequence[Any]], caption: str) 
 def _json_script(obj: Any, element_id: str) -> str:
     text = json.dumps(obj, allow_nan=False).replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
     return f'<script type="application/json" id="{element_id}">{text}</script>'
-
-
-def _clean(obj: Any) -> Any:
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [_clean(v) for v in obj]
-    return obj
 
 
 def table_rows(result: dict[str, Any]) -> list[list[Any]]:
@@ -114,7 +105,7 @@ def comparison_html(
     band_table = _table(["label", "channel", *[f"{f:g} Hz" for f in bands]], band_rows,
                         "Third-octave band transmissibility (band RMS with isolator / baseline) [-]")
     figures = [comparison_figure(result), reduction_figure(result)]
-    fig_html = "".join(f'<div class="figure" id="fig-{i}-div"></div>{_json_script(_clean(f), f"fig-{i}")}'
+    fig_html = "".join(f'<div class="figure" id="fig-{i}-div"></div>{_json_script(json_safe(f), f"fig-{i}")}'
                        for i, f in enumerate(figures))  # fmt: skip
     weighting_text = "Wh-weighted (ISO 5349-1)" if weighting == "wh" else "unweighted (as in the paper)"
     title = f"HAVlab comparison against {b['label']}"
