@@ -19,15 +19,16 @@ import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-#: (name, script, the issue-7 items it measures), in item order
+#: (name, script, what it measures: "7:3" = issue 7 item 3), in item order; isolators is issue 6's benchmark
 BENCHES = (
-    ("ingest", "bench_ingest.py", "1-2"),
-    ("upload", "bench_upload.py", "3"),
-    ("analysis", "bench_analysis.py", "4"),
-    ("samples", "bench_samples.py", "5"),
-    ("models", "bench_models.py", "6"),
-    ("api_load", "bench_api_load.py", "7"),
-    ("dashboard", "bench_dashboard.py", "8"),
+    ("ingest", "bench_ingest.py", "7:1-2"),
+    ("upload", "bench_upload.py", "7:3"),
+    ("analysis", "bench_analysis.py", "7:4"),
+    ("samples", "bench_samples.py", "7:5"),
+    ("models", "bench_models.py", "7:6"),
+    ("api_load", "bench_api_load.py", "7:7"),
+    ("dashboard", "bench_dashboard.py", "7:8"),
+    ("isolators", "bench_isolators.py", "6"),
 )
 
 
@@ -60,7 +61,7 @@ def main(argv: list[str] | None = None) -> int:
             if chosen and name not in chosen:
                 continue
             cmd = [sys.executable, str(HERE / script), *(["--smoke"] if args.smoke else [])]
-            emit(f"\n===== {name} (issue 7 item {items}): {' '.join(cmd[1:])}\n")
+            emit(f"\n===== {name} (issue {items.replace(':', ' item ')}): {' '.join(cmd[1:])}\n")
             t0 = time.perf_counter()
             with subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env) as proc:
                 assert proc.stdout is not None
@@ -70,7 +71,7 @@ def main(argv: list[str] | None = None) -> int:
         emit("\n===== summary" + (" (smoke)" if args.smoke else "") + "\n")
         for name, items, rc, wall in summary:
             verdict = "ok" if rc == 0 else ("FAILED" if args.smoke else "target missed or error")
-            emit(f"  {name:10} item {items:4} exit {rc}  {wall:7.1f} s  {verdict}\n")
+            emit(f"  {name:10} issue {items:6} exit {rc}  {wall:7.1f} s  {verdict}\n")
     finally:
         if log:
             log.close()

@@ -1,6 +1,7 @@
 """Every benchmark of issue 7 still runs (`--smoke`: tiny sizes, seconds each), through bench/run_all.py.
 
-bench_ingest has its own smoke test (tests/io/test_bench_ingest.py); the others are covered here. Each check
+bench_ingest, bench_analysis and bench_isolators have their own smoke tests (tests/io, tests/signals,
+tests/isolators); the others are covered here. Each check
 looks for the figures the benchmark must print, so a benchmark that silently stops measuring fails.
 """
 
@@ -26,7 +27,6 @@ EXPECTED = {
                 r"50 ms window\s+2,561\s+raw\s+2560", r"raw store read"],
     "api_load": [r"\d+ requests in \d+\.\d+ s = \d+ requests/s", r"frequency response\s+\d+",
                  r"all\s+\d+\s+[\d.]+\s+[\d.]+\s+[\d.]+\s+0\n"],
-    "analysis": [r"time \[s\]\s+\d+\.\d+\s+\d+\.\d+", r"agreement \(max relative difference\)"],
     "models": [r"FRF paper", r"isolator variants"],
     "dashboard": [r"first open \(empty caches everywhere\)\s+\d+\.\d+", r"3,9\d\d points for 1,000,000 of 1,000,000"],
 }
