@@ -46,7 +46,7 @@ def test_bench_smoke(name: str) -> None:
     out = run_smoke(name)
     for pattern in EXPECTED[name]:
         assert re.search(pattern, out), f"{pattern!r} not in the output of bench {name}:\n{out[-3000:]}"
-    assert re.search(rf"{name}\s+item \S+\s+exit 0", out)
+    assert re.search(rf"{name}\s+issue \S+\s+exit 0", out)
 
 
 def test_run_all_rejects_unknown_names() -> None:
