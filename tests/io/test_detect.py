@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from nptdms import ChannelObject, TdmsWriter
 
+import havlab.io
 from havlab.io import RecordingError, detect_format, read_recording
 from tests.io.lvm_writer import lvm_text
 
@@ -61,3 +62,10 @@ def test_name_used_in_messages(tmp_path: Path) -> None:
     with pytest.raises(RecordingError, match=r"^Cannot read ride\.csv: the file is empty\.$") as e:
         read_recording(p, name="ride.csv")
     assert e.value.file == "ride.csv" and e.value.line is None and e.value.channel is None
+
+
+@pytest.mark.parametrize("reader", ["read_csv", "read_lvm", "read_tdms"])
+def test_readers_name_a_file_they_cannot_open(tmp_path: Path, reader: str) -> None:
+    with pytest.raises(RecordingError, match=r"Cannot read ride\.dat: cannot open the file") as info:
+        getattr(havlab.io, reader)(tmp_path / "missing.dat", name="ride.dat")
+    assert info.value.file == "ride.dat" and info.value.line is None

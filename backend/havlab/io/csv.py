@@ -22,7 +22,7 @@ import numpy as np
 import pandas as pd
 
 from havlab.io.detect import HEAD_BYTES, sniff
-from havlab.io.errors import RecordingError
+from havlab.io.errors import RecordingError, open_binary
 from havlab.io.recording import Recording
 from havlab.io.timebase import printed_resolution, rate_from_time, resample_uniform
 from havlab.io.units import RawChannel, all_finite, normalize_unit, split_name_unit, to_si
@@ -47,11 +47,7 @@ def read_csv(path: str | Path, *, sample_rate_hz: float | None = None, sensitivi
              name: str | None = None) -> Recording:
     """Read a delimited-text recording from `path`; see `parse_csv`."""
     p = Path(path)
-    try:
-        fh = p.open("rb")
-    except OSError as exc:
-        raise RecordingError(f"cannot open the file ({exc.strerror})", file=name or str(p)) from None
-    with fh:
+    with open_binary(p, name or str(p)) as fh:
         return _parse(fh, p, name=name or str(p), sample_rate_hz=sample_rate_hz,
                       sensitivity_mv_per_g=sensitivity_mv_per_g,
                       sensitivity_mv_per_m_per_s2=sensitivity_mv_per_m_per_s2, remove_dc=remove_dc,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from havlab.io.errors import RecordingError
+from havlab.io.errors import RecordingError, read_head
 
 HEAD_BYTES = 1 << 20  # the sniffed start of a text file; a first line longer than this is refused
 _CONTROL = bytes(b for b in range(32) if b not in b"\t\r\n\f\v")
@@ -68,9 +68,5 @@ def detect_format(path: str | Path) -> str:
     """The format of `path` from its content: "tdms" (magic TDSm), "lvm" (first line "LabVIEW Measurement")
     or "csv" (any other text); RecordingError for empty, binary, compressed or archived files."""
     p = Path(path)
-    try:
-        with p.open("rb") as fh:
-            head = fh.read(65536)
-    except OSError as exc:
-        raise RecordingError(f"cannot open the file ({exc.strerror})", file=str(p)) from None
+    head = read_head(p, 65536, str(p))
     return sniff_bytes(head, file=str(p))

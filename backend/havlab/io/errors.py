@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import BinaryIO
 
 
 class RecordingError(ValueError):
@@ -28,3 +29,24 @@ class RecordingError(ValueError):
         name = Path(self.file).name if self.file else "the recording"
         text = f"Cannot read {name}" + (f" ({', '.join(where)})" if where else "") + f": {self.reason}"
         return text if text.endswith((".", "?", "!")) else text + "."
+
+
+def open_binary(path: Path, file: str) -> BinaryIO:
+    """`path` opened for binary reading; a RecordingError naming `file` when the system refuses."""
+    try:
+        return path.open("rb")
+    except OSError as exc:
+        raise _cannot_open(exc, file) from None
+
+
+def read_head(path: Path, n_bytes: int, file: str) -> bytes:
+    """The first `n_bytes` bytes of `path`; a RecordingError naming `file` when it cannot be opened or read."""
+    try:
+        with path.open("rb") as fh:
+            return fh.read(n_bytes)
+    except OSError as exc:
+        raise _cannot_open(exc, file) from None
+
+
+def _cannot_open(exc: OSError, file: str) -> RecordingError:
+    return RecordingError(f"cannot open the file ({exc.strerror})", file=file)

@@ -26,7 +26,7 @@ from typing import BinaryIO
 import numpy as np
 import pandas as pd
 
-from havlab.io.errors import RecordingError
+from havlab.io.errors import RecordingError, open_binary
 from havlab.io.recording import Recording
 from havlab.io.timebase import rate_from_interval
 from havlab.io.units import RawChannel, all_finite, to_si
@@ -57,11 +57,7 @@ def read_lvm(path: str | Path, *, sample_rate_hz: float | None = None, sensitivi
              name: str | None = None) -> Recording:
     """Read a LabVIEW Measurement file from `path`; see `parse_lvm`."""
     p = Path(path)
-    try:
-        fh = p.open("rb")
-    except OSError as exc:
-        raise RecordingError(f"cannot open the file ({exc.strerror})", file=name or str(p)) from None
-    with fh:
+    with open_binary(p, name or str(p)) as fh:
         return parse_lvm(fh, name=name or str(p), sample_rate_hz=sample_rate_hz,
                          sensitivity_mv_per_g=sensitivity_mv_per_g,
                          sensitivity_mv_per_m_per_s2=sensitivity_mv_per_m_per_s2, remove_dc=remove_dc, _path=p)

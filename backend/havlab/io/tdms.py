@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 from nptdms import TdmsFile
 
-from havlab.io.errors import RecordingError
+from havlab.io.errors import RecordingError, read_head
 from havlab.io.recording import Recording
 from havlab.io.timebase import snap_rate
 from havlab.io.units import RawChannel, all_finite, to_si
@@ -66,11 +66,7 @@ def read_tdms(path: str | Path, *, group: str | None = None, sample_rate_hz: flo
     """
     p = Path(path)
     shown = name or str(p)
-    try:
-        with p.open("rb") as fh:
-            magic = fh.read(4)
-    except OSError as exc:
-        raise RecordingError(f"cannot open the file ({exc.strerror})", file=shown) from None
+    magic = read_head(p, 4, shown)
     if magic != b"TDSm":
         raise RecordingError("not a TDMS file (it does not start with 'TDSm')", file=shown)
     if p.stat().st_size < _LEAD_IN_BYTES:
