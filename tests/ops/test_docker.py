@@ -242,3 +242,15 @@ def test_dockerfile_steps_install_and_serve(tmp_path: Path) -> None:
         except subprocess.TimeoutExpired:
             server.kill()
             server.wait()
+
+
+def test_container_commands_parse_with_the_havlab_cli() -> None:
+    """The Dockerfile's CMD and every compose `command:` are valid `havlab` invocations."""
+    from havlab.cli import build_parser
+
+    commands = [json.loads(_args("CMD")[0])]
+    commands += [svc["command"] for svc in _compose()["services"].values() if "command" in svc]
+    for cmd in commands:
+        assert cmd[0] == "havlab"
+        args = build_parser().parse_args(cmd[1:])
+        assert args.command == "serve" and args.host == "0.0.0.0" and args.port == 8000 and args.workers >= 1
