@@ -3,6 +3,9 @@ orphaned rows are reported and give exit code 1."""
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import numpy as np
 import pytest
 from sqlalchemy import delete, update
@@ -10,7 +13,7 @@ from sqlalchemy import delete, update
 from havlab.cli import main
 from havlab.store import samples
 from havlab.store.check import check
-from havlab.store.db import Database
+from havlab.store.db import REPO_ROOT, Database
 from havlab.store.tables import RecordingFile, SampleChunk
 from tests.store.helpers import add_recording
 
@@ -81,3 +84,16 @@ def test_cli_exit_codes(database: Database, database_url: str, monkeypatch: pyte
         s.commit()
     assert main(["db", "check", "--json"]) == 1
     assert '"ok": false' in capsys.readouterr().out
+
+
+def test_cli_db_current_and_upgrade(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                    capsys: pytest.CaptureFixture[str]) -> None:
+    url = f"sqlite:///{tmp_path / 'cli.db'}"
+    monkeypatch.setenv("HAVLAB_DATABASE_URL", url)
+    assert main(["db", "current"]) == 0
+    assert capsys.readouterr().out.strip() == "(empty: no migrations applied)"
+    assert main(["db", "upgrade", "--json"]) == 0
+    head = json.loads(capsys.readouterr().out)["revision"]
+    assert head == sorted(p.name for p in (REPO_ROOT / "migrations" / "versions").glob("0*.py"))[-1].split("_")[0]
+    assert main(["db", "current", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out) == {"database": url, "revision": head}

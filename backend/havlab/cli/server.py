@@ -6,6 +6,8 @@ Settings come from HAVLAB_* environment variables (havlab.config.Settings), e.g.
 from __future__ import annotations
 
 import argparse
+import contextlib
+from collections.abc import Iterator
 from typing import TYPE_CHECKING
 
 from havlab.cli._output import print_json
@@ -43,12 +45,18 @@ def register(sub: argparse._SubParsersAction) -> None:
     cur.set_defaults(func=_db_current)
 
 
-def _database() -> tuple[Settings, Database]:
+@contextlib.contextmanager
+def _database() -> Iterator[tuple[Settings, Database]]:
+    """The settings (HAVLAB_*) and their database; its engine is disposed on leaving."""
     from havlab.config import Settings
     from havlab.store.db import Database
 
     settings = Settings()
-    return settings, Database.from_url(settings.database_url)
+    database = Database.from_url(settings.database_url)
+    try:
+        yield settings, database
+    finally:
+        database.dispose()
 
 
 def _masked(url: str) -> str:
@@ -66,11 +74,10 @@ def _serve(args: argparse.Namespace) -> int:
 
     if args.workers < 1:
         raise SystemExit("havlab serve: --workers must be >= 1")
-    settings, database = _database()
-    upgrade(database.engine)  # once, before the workers start (they find the schema at head)
-    with database.write_session() as session:
-        seed(session)
-    database.dispose()
+    with _database() as (settings, database):
+        upgrade(database.engine)  # once, before the workers start (they find the schema at head)
+        with database.write_session() as session:
+            seed(session)
     remove_stale_uploads(settings.upload_tmp_dir, older_than_s=0)  # no worker runs yet: all are leftovers
     print(f"HAVlab on http://{args.host}:{args.port}/ (database {_masked(settings.database_url)}, "
           f"{args.workers} worker(s))", flush=True)
@@ -85,45 +92,35 @@ def _db_upgrade(args: argparse.Namespace) -> int:
     from havlab.services.seed import seed
     from havlab.store.db import current_revision, upgrade
 
-    settings, database = _database()
-    try:
+    with _database() as (settings, database):
         upgrade(database.engine, args.revision)
         with database.write_session() as session:
             seed(session)
         rev = current_revision(database.engine)
-    finally:
-        database.dispose()
-    if args.json:
-        print_json({"database": _masked(settings.database_url), "revision": rev})
-    else:
-        print(f"database {_masked(settings.database_url)} is at revision {rev}")
-    return 0
+    return _print_revision(args, settings, rev, f"database {_masked(settings.database_url)} is at revision {rev}")
 
 
 def _db_current(args: argparse.Namespace) -> int:
     from havlab.store.db import current_revision
 
-    settings, database = _database()
-    try:
+    with _database() as (settings, database):
         rev = current_revision(database.engine)
-    finally:
-        database.dispose()
+    return _print_revision(args, settings, rev, rev or "(empty: no migrations applied)")
+
+
+def _print_revision(args: argparse.Namespace, settings: Settings, rev: str | None, text: str) -> int:
     if args.json:
         print_json({"database": _masked(settings.database_url), "revision": rev})
     else:
-        print(rev or "(empty: no migrations applied)")
+        print(text)
     return 0
 
 
 def _db_check(args: argparse.Namespace) -> int:
     from havlab.store.check import check
 
-    _settings, database = _database()
-    try:
-        with database.session() as session:
-            report = check(session, deep=args.deep)
-    finally:
-        database.dispose()
+    with _database() as (_settings, database), database.session() as session:
+        report = check(session, deep=args.deep)
     if args.json:
         print_json({"ok": report.ok, "recordings": report.recordings, "sample_rows": report.sample_rows,
                     "file_rows": report.file_rows, "problems": report.problems})
