@@ -8,13 +8,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from sqlalchemy import delete, update
+from sqlalchemy import delete, select, update
 
 from havlab.cli import main
 from havlab.store import samples
 from havlab.store.check import check
 from havlab.store.db import REPO_ROOT, Database
-from havlab.store.tables import RecordingFile, SampleChunk
+from havlab.store.tables import ParameterSetRow, RecordingFile, SampleChunk
 from tests.store.helpers import add_recording
 
 
@@ -92,8 +92,14 @@ def test_cli_db_current_and_upgrade(tmp_path: Path, monkeypatch: pytest.MonkeyPa
     monkeypatch.setenv("HAVLAB_DATABASE_URL", url)
     assert main(["db", "current"]) == 0
     assert capsys.readouterr().out.strip() == "(empty: no migrations applied)"
+    assert main(["db", "upgrade", "--revision", "0001"]) == 0  # below head: migrated, not seeded (no crash)
+    assert capsys.readouterr().out.strip().endswith("is at revision 0001")
     assert main(["db", "upgrade", "--json"]) == 0
     head = json.loads(capsys.readouterr().out)["revision"]
     assert head == sorted(p.name for p in (REPO_ROOT / "migrations" / "versions").glob("0*.py"))[-1].split("_")[0]
     assert main(["db", "current", "--json"]) == 0
     assert json.loads(capsys.readouterr().out) == {"database": url, "revision": head}
+    db = Database.from_url(url)
+    with db.session() as s:  # seeded at head: the presets are there
+        assert {r.name for r in s.scalars(select(ParameterSetRow))} >= {"paper-4dof", "paper-5dof-isolator"}
+    db.dispose()

@@ -94,9 +94,10 @@ def _db_upgrade(args: argparse.Namespace) -> int:
 
     with _database() as (settings, database):
         upgrade(database.engine, args.revision)
-        with database.write_session() as session:
-            seed(session)
         rev = current_revision(database.engine)
+        if rev == _head_revision():  # the seed is written with today's tables: only at the newest schema
+            with database.write_session() as session:
+                seed(session)
     return _print_revision(args, settings, rev, f"database {_masked(settings.database_url)} is at revision {rev}")
 
 
@@ -106,6 +107,14 @@ def _db_current(args: argparse.Namespace) -> int:
     with _database() as (settings, database):
         rev = current_revision(database.engine)
     return _print_revision(args, settings, rev, rev or "(empty: no migrations applied)")
+
+
+def _head_revision() -> str | None:
+    from alembic.script import ScriptDirectory
+
+    from havlab.store.db import alembic_config
+
+    return ScriptDirectory.from_config(alembic_config()).get_current_head()
 
 
 def _print_revision(args: argparse.Namespace, settings: Settings, rev: str | None, text: str) -> int:
