@@ -69,7 +69,10 @@ def test_four_processes_migrate_a_fresh_postgres_database_once(pg_database, tmp_
         while waiting < N_PROCESSES and time.monotonic() < deadline:
             assert all(p.poll() is None for p in procs), "a process finished while the migration lock was held"
             time.sleep(0.5)
-            waiting = conn.scalar(text("SELECT count(*) FROM pg_locks WHERE locktype = 'advisory' AND NOT granted"))
+            waiting = conn.scalar(text(
+                "SELECT count(*) FROM pg_locks WHERE locktype = 'advisory' AND NOT granted AND objid = :k"
+                " AND database = (SELECT oid FROM pg_database WHERE datname = current_database())"),
+                {"k": store_db.MIGRATION_LOCK_KEY})
         assert waiting == N_PROCESSES, f"{waiting} of {N_PROCESSES} processes wait on the migration lock"
         assert "alembic_version" not in inspect(conn).get_table_names()
     except BaseException:
