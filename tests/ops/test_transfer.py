@@ -188,3 +188,20 @@ def test_cli_db_copy(src: str, tmp_path: Path, capsys: pytest.CaptureFixture[str
     assert "not empty" in capsys.readouterr().err
     assert main(["db", "copy", src, dst, "--replace"]) == 0
     assert "counts and checksums verified" in capsys.readouterr().out
+
+
+def test_cli_reports_unusable_databases_in_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    dst = f"sqlite:///{tmp_path / 'dst.db'}"
+    cases = (
+        (["db", "copy", "bogus://x", dst], "database error: Can't load plugin"),
+        (["db", "copy", f"sqlite:///{tmp_path / 'missing' / 'a.db'}", dst], "no SQLite database at"),
+        (["db", "copy", dst.replace("dst", "src"), "postgresql+psycopg://nobody@127.0.0.1:1/x"], "no SQLite database"),
+        (["backup", str(tmp_path / "b.db"), "--database-url", "postgresql+psycopg://u:secret-pw@127.0.0.1:1/x"],
+         "database error: connection failed"),
+    )
+    for argv, expected in cases:
+        assert main(argv) == 1
+        err = capsys.readouterr().err
+        assert err.startswith("havlab: ") and expected in err and "secret-pw" not in err, err
+        assert len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "missing").exists() and not (tmp_path / "b.db").exists()

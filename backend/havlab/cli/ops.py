@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from pydantic import SecretStr, ValidationError
+from sqlalchemy.exc import ArgumentError, DBAPIError, SQLAlchemyError
 
 from havlab.cli._output import print_json, print_table
 from havlab.config import Settings
@@ -112,15 +113,25 @@ def _print_checks(checks: tuple[transfer.TableCheck, ...]) -> None:
     print_table(["table", "rows", "checksum"], [[t.table, t.rows, t.checksum[:16]] for t in checks])
 
 
+#: What a copy, backup or restore reports as one line (exit 1) instead of a traceback.
+FAILURES = (transfer.TransferError, SQLAlchemyError, ArgumentError, OSError)
+
+
 def _fail(exc: Exception) -> int:
-    print(f"havlab: {exc}", file=sys.stderr)
+    if isinstance(exc, DBAPIError) and exc.orig is not None:
+        msg = f"database error: {' '.join(str(exc.orig).split())}"
+    elif isinstance(exc, SQLAlchemyError | ArgumentError):
+        msg = f"database error: {str(exc).splitlines()[0]}"
+    else:
+        msg = str(exc)
+    print(f"havlab: {msg}", file=sys.stderr)
     return 1
 
 
 def _db_copy(args: argparse.Namespace) -> int:
     try:
         report = transfer.copy_database(args.src_url, args.dst_url, replace=args.replace)
-    except transfer.TransferError as exc:
+    except FAILURES as exc:
         return _fail(exc)
     if args.json:
         print_json({"source": report.source, "destination": report.destination, "revision": report.revision,
@@ -136,7 +147,7 @@ def _backup(args: argparse.Namespace) -> int:
     url = args.database_url or _settings().database_url
     try:
         report = transfer.backup(url, args.file, overwrite=args.overwrite)
-    except transfer.TransferError as exc:
+    except FAILURES as exc:
         return _fail(exc)
     if args.json:
         print_json({"file": report.file, "size_bytes": report.size_bytes, "revision": report.revision,
@@ -152,7 +163,7 @@ def _restore(args: argparse.Namespace) -> int:
     url = args.database_url or _settings().database_url
     try:
         report = transfer.restore(args.file, url, replace=args.replace)
-    except transfer.TransferError as exc:
+    except FAILURES as exc:
         return _fail(exc)
     if args.json:
         print_json({"source": report.source, "destination": report.destination, "revision": report.revision,

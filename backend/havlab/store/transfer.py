@@ -225,6 +225,10 @@ def copy_database(
     """
     if _same_database(src_url, dst_url):
         raise TransferError(f"source and destination are the same database ({redact_url(src_url)})")
+    if make_url(src_url).get_backend_name() == "sqlite":
+        path = store_db._sqlite_path(src_url)
+        if path is None or not path.is_file():
+            raise TransferError(f"no SQLite database at {redact_url(src_url)}")
     head = head_revision()
     src = store_db.make_engine(src_url)
     dst = store_db.make_engine(dst_url)
