@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import pytest
 from fastapi.testclient import TestClient
 
 from havlab.biodynamics.parameters import PAPER_4DOF, PAPER_5DOF_ISOLATOR
@@ -95,3 +96,11 @@ def test_duplicate_name_and_listing(client: TestClient) -> None:
     assert client.get("/api/parameter-sets").json()["total"] == 4
     assert client.get("/api/parameter-sets", params={"sort": "-id", "limit": 1}).json()["items"][0]["name"] == "a set"
     assert client.get("/api/parameter-sets/424242").status_code == 404
+
+
+@pytest.mark.parametrize("resource", ["materials", "parameter-sets", "recordings"])
+def test_unknown_sort_field_is_422_naming_sort(client: TestClient, resource: str) -> None:
+    r = client.get(f"/api/{resource}", params={"sort": "-colour"})
+    assert r.status_code == 422
+    assert r.json()["errors"] == [{"loc": ["query", "sort"], "msg": r.json()["detail"]}]
+    assert "'-colour'" in r.json()["detail"] and "sortable fields are" in r.json()["detail"]

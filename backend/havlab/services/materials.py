@@ -8,6 +8,7 @@ from sqlalchemy import func, select
 from sqlalchemy.orm import Session
 
 from havlab.services.errors import ConflictError, InvalidInputError, NotFoundError
+from havlab.services.paging import page
 from havlab.store import repository
 from havlab.store.tables import Material, RecordingRow
 
@@ -55,11 +56,7 @@ def list_materials(
     stmt = select(Material)
     if q:
         stmt = stmt.where(func.lower(Material.name).contains(q.lower(), autoescape=True))
-    try:
-        return repository.page(session, stmt, sortable=SORTABLE, sort=sort, limit=limit, offset=offset,
-                               tiebreak=Material.id)
-    except repository.SortError as e:
-        raise InvalidInputError(str(e), loc=["query", "sort"]) from None
+    return page(session, stmt, sortable=SORTABLE, sort=sort, limit=limit, offset=offset, tiebreak=Material.id)
 
 
 def create_material(session: Session, values: dict[str, Any]) -> Material:

@@ -12,6 +12,7 @@ from sqlalchemy.orm import Session
 
 from havlab.biodynamics.parameters import ParameterError, ParameterSet
 from havlab.services.errors import ConflictError, ForbiddenError, InvalidInputError, NotFoundError
+from havlab.services.paging import page
 from havlab.store import repository
 from havlab.store.tables import ParameterSetRow
 
@@ -88,11 +89,7 @@ def list_parameter_sets(
     stmt = select(ParameterSetRow)
     if preset is not None:
         stmt = stmt.where(ParameterSetRow.is_preset == preset)
-    try:
-        return repository.page(session, stmt, sortable=SORTABLE, sort=sort, limit=limit, offset=offset,
-                               tiebreak=ParameterSetRow.id)
-    except repository.SortError as e:
-        raise InvalidInputError(str(e), loc=["query", "sort"]) from None
+    return page(session, stmt, sortable=SORTABLE, sort=sort, limit=limit, offset=offset, tiebreak=ParameterSetRow.id)
 
 
 def create_parameter_set(session: Session, values: dict[str, Any], *, preset: bool = False) -> ParameterSetRow:

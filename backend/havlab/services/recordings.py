@@ -22,6 +22,7 @@ from sqlalchemy.orm import Session
 from havlab.io import ACCELERATION_UNIT, RecordingError, read_recording
 from havlab.io.units import STANDARD_GRAVITY_M_PER_S2
 from havlab.services.errors import InvalidInputError, NotFoundError
+from havlab.services.paging import page
 from havlab.store import files, repository, samples
 from havlab.store.tables import ChannelRow, Material, RecordingRow
 
@@ -170,11 +171,7 @@ def list_recordings(
         stmt = stmt.where(func.lower(RecordingRow.name).contains(q.lower(), autoescape=True))
     if source_format:
         stmt = stmt.where(RecordingRow.source_format == source_format)
-    try:
-        return repository.page(session, stmt, sortable=SORTABLE, sort=sort, limit=limit, offset=offset,
-                               tiebreak=RecordingRow.id)
-    except repository.SortError as e:
-        raise InvalidInputError(str(e), loc=["query", "sort"]) from None
+    return page(session, stmt, sortable=SORTABLE, sort=sort, limit=limit, offset=offset, tiebreak=RecordingRow.id)
 
 
 def update_recording(session: Session, row: RecordingRow, changes: dict[str, Any]) -> RecordingRow:
