@@ -32,6 +32,11 @@ def test_time_response_paper_step(client: TestClient) -> None:
     assert_allclose(out["static_deflection_m"][0], 5 / 3377)
     assert out["input"]["unit"] == "N" and out["excitation"] == "force"
     assert len(seg1["acceleration_m_per_s2"]) == len(out["time_s"])
+    # velocity series: the time derivative of the displacement series (central differences, independent of the
+    # solver), and its final value is rest (0 m/s) after a step
+    t, x, v = (np.asarray(out["time_s"]), np.asarray(seg1["displacement_m"]), np.asarray(seg1["velocity_m_per_s"]))
+    assert_allclose(np.gradient(x, t)[1:-1], v[1:-1], atol=2e-3 * np.abs(v).max())
+    assert abs(v[-1]) < 1e-3 * np.abs(v).max()
 
 
 def test_time_response_compare_and_plotly(client: TestClient) -> None:

@@ -326,12 +326,16 @@ def test_every_view_without_console_errors(page: Any, view: str, screenshot: Any
 
 
 def test_removing_the_examples_returns_to_first_run(page: Any, api_call: Any) -> None:
+    before = api_call("GET", "/api/recordings")["items"]
+    assert any(r["is_synthetic"] for r in before)
+    measured = sorted(r["id"] for r in before if not r["is_synthetic"])
     page.goto("/#/recordings")
     expect = _expect()
     page.click("#remove-examples")
     expect(page.locator(".banner-synthetic")).to_have_count(0)
     left = api_call("GET", "/api/recordings")["items"]
-    assert left and not any(r["is_synthetic"] for r in left)  # the uploaded LVM stays
+    assert not any(r["is_synthetic"] for r in left)
+    assert sorted(r["id"] for r in left) == measured  # measured recordings (e.g. the uploaded LVM) stay
     _no_problems(page)
 
 

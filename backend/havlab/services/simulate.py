@@ -170,14 +170,15 @@ def time_response_result(ps: ParameterSet, r: TimeResponse, *, amplitude: float,
                          stride: int | None = None) -> dict[str, Any]:  # fmt: skip
     """JSON-ready result of one model's time response (no session: `havlab simulate` uses it too).
 
-    Per-segment metrics [m/s^2, s, m] (with `stride`, also every stride-th sample of the acceleration [m/s^2] and
-    displacement [m]), the difference between the two solvers, their settings, and for a force step the static
-    deflection K^-1 b F [m] (else None).
+    Per-segment metrics [m/s^2, s, m] (with `stride`, also every stride-th sample of the acceleration [m/s^2],
+    velocity [m/s] and displacement [m]), the difference between the two solvers, their settings, and for a force
+    step the static deflection K^-1 b F [m] (else None).
     """
     segments = [asdict(m) for m in r.metrics]
     if stride is not None:
         for i, seg in enumerate(segments):
             seg["acceleration_m_per_s2"] = r.acceleration_m_per_s2[i, ::stride].tolist()
+            seg["velocity_m_per_s"] = r.velocity_m_per_s[i, ::stride].tolist()
             seg["displacement_m"] = r.displacement_m[i, ::stride].tolist()
     force_step = r.input_kind == "step" and r.excitation == "force"
     return {
@@ -233,7 +234,7 @@ def simulate_time_response(session: Session, request: dict[str, Any]) -> dict[st
                               **core_kwargs)  # fmt: skip
         except ValueError as e:
             raise InvalidInputError(str(e), loc=["body", "input"]) from None
-        _finite(ps.name, r.acceleration_m_per_s2, r.displacement_m, r.acceleration_ivp_m_per_s2)
+        _finite(ps.name, r.acceleration_m_per_s2, r.velocity_m_per_s, r.displacement_m, r.acceleration_ivp_m_per_s2)
         results.append(r)
     first = results[0]
     n = first.time_s.size

@@ -11,6 +11,7 @@ import { h, replace, append, dataTable, field, fmt, num, loading, empty, errorBo
 
 const QUANTITIES = {
   acceleration: { label: "acceleration", unit: "m/s^2", keys: ["acceleration_m_per_s2", "acceleration"] },
+  velocity: { label: "velocity", unit: "m/s", keys: ["velocity_m_per_s", "velocity"] },
   displacement: { label: "displacement", unit: "m", keys: ["displacement_m", "displacement"] },
 };
 const FIELDS = [

@@ -129,6 +129,7 @@ class SegmentTimePublic(BaseModel):
     final_displacement_m: float
     solver_max_difference_m_per_s2: float
     acceleration_m_per_s2: list[float]
+    velocity_m_per_s: list[float]
     displacement_m: list[float]
 
 
