@@ -256,9 +256,8 @@ function renderMetrics(ans, hours, recId) {
     { key: "a8axis", label: "A(8) axis alone", unit: "m/s^2", numeric: true, value: (c) => singleAxisA8(ahw(c), hours), render: (c) => num(singleAxisA8(ahw(c), hours)), cellClass: (c) => exposureClass(singleAxisA8(ahw(c), hours)) },
   ];
   out.appendChild(dataTable(columns, channels, { filename: `recording-${recId}-metrics`, id: "metrics-table" }));
-  const skipped = ans.skipped_channels || {};
-  const names = Object.keys(skipped);
-  if (names.length) out.appendChild(h("p", { class: "muted", text: `Not analysed: ${names.map((n) => `${n} (${skipped[n]})`).join("; ")}.` }));
+  const skipped = ans.skipped_channels || []; // [{name, reason}] from the analysis API
+  if (skipped.length) out.appendChild(h("p", { class: "muted", text: `Not analysed: ${skipped.map((s) => `${s.name} (${s.reason})`).join("; ")}.` }));
   return out;
 }
 
