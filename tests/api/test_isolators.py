@@ -4,16 +4,20 @@ from __future__ import annotations
 
 import csv
 import io
+import sqlite3
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 import pytest
+from fastapi import FastAPI
 from fastapi.testclient import TestClient
 from numpy.testing import assert_allclose
+from sqlalchemy import update
 
 from havlab.biodynamics import PAPER_4DOF, with_isolator
 from havlab.isolators import predict_ride
+from havlab.store.tables import Material
 from tests.isolators.conftest import broadband_ride
 
 FS = 5120.0
@@ -177,3 +181,34 @@ def test_comparison_report_html_and_csv(client: TestClient, upload_csv: Callable
     bad = client.post("/api/reports/comparison.csv", json={"baseline_recording_id": base["id"],
                                                            "recording_ids": [999_999]})
     assert bad.status_code == 404
+
+
+def test_fit_computes_without_holding_the_write_lock(app: FastAPI, client: TestClient, rides: dict[str, Any],
+                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    """While the fit computes, another writer gets through at once (ReadSessionDep); the material is read again
+    inside the final write transaction, so a change made meanwhile is kept."""
+    from havlab.services import isolators as svc
+
+    database, mid = app.state.database, rides["material"]["id"]
+    real = svc.fit_isolator_spectra
+
+    def fit_while_another_writes(*args: Any, **kwargs: Any) -> Any:
+        if database.kind == "sqlite":  # a held write lock would make this fail after 2 s ("database is locked")
+            con = sqlite3.connect(database.engine.url.database, timeout=2.0, isolation_level=None)
+            con.execute("BEGIN IMMEDIATE")
+            con.execute("UPDATE materials SET name = 'Renamed gel' WHERE id = ?", (mid,))
+            con.execute("COMMIT")
+            con.close()
+        else:
+            with database.write_session() as s:
+                s.execute(update(Material).where(Material.id == mid).values(name="Renamed gel"))
+                s.commit()
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(svc, "fit_isolator_spectra", fit_while_another_writes)
+    r = client.post("/api/isolators/fit", json={"bare_recording_id": rides["bare"]["id"],
+                                                "isolator_recording_id": rides["iso"]["id"]})
+    assert r.status_code == 200, r.text
+    assert r.json()["stored"] and r.json()["material"] == {"id": mid, "name": "Renamed gel"}
+    gel = client.get(f"/api/materials/{mid}").json()
+    assert gel["name"] == "Renamed gel" and gel["stiffness_n_per_m"] == r.json()["stiffness_n_per_m"]

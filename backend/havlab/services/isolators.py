@@ -30,12 +30,13 @@ from havlab.isolators import (
     sensitivity,
     weighted_reduction_percent,
 )
-from havlab.services.errors import InvalidInputError
+from havlab.services.errors import InvalidInputError, NotFoundError
 from havlab.services.materials import get_material
 from havlab.services.parameter_sets import get_parameter_set, to_parameter_set
 from havlab.services.recordings import find_channel, get_recording
 from havlab.signals.analysis import ACCELERATION_UNIT
 from havlab.store import cache, samples
+from havlab.store.db import begin_write
 from havlab.store.tables import ChannelRow, Material, RecordingRow
 
 DEFAULT_HAND_PRESET = "paper-4dof"
@@ -343,6 +344,14 @@ def fit(
         "elapsed_s": time.perf_counter() - t0,
     }
     if material is not None:
+        # The fit ran on a read snapshot (the route's ReadSessionDep); the write lock is taken only now, and the
+        # material read again inside the write transaction (it may have been changed or deleted meanwhile).
+        material_id = material.id
+        begin_write(session)
+        material = session.get(Material, material_id, populate_existing=True)
+        if material is None:
+            raise NotFoundError(f"material {material_id} was deleted during the fit; nothing stored",
+                                loc=["body", "material_id"])  # fmt: skip
         _write_material(session, material, out, source)
         session.commit()
         out["material"] = {"id": material.id, "name": material.name}

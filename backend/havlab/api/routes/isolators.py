@@ -8,7 +8,7 @@ from typing import Annotated, Literal
 from fastapi import APIRouter, Query
 from fastapi.responses import JSONResponse
 
-from havlab.api.deps import SessionDep
+from havlab.api.deps import ReadSessionDep
 from havlab.api.schemas.analysis import PlotlyFigure
 from havlab.api.schemas.common import error_responses
 from havlab.api.schemas.isolators import (
@@ -28,7 +28,7 @@ FormatQuery = Annotated[Literal["json", "plotly"], Query(description='"plotly": 
 
 
 @router.post("/predict", response_model=PredictPublic | PlotlyFigure, responses=error_responses(404))
-def predict(session: SessionDep, body: PredictCreate, format: FormatQuery = "json") -> PredictPublic | JSONResponse:
+def predict(session: ReadSessionDep, body: PredictCreate, format: FormatQuery = "json") -> PredictPublic | JSONResponse:
     """Drive the bare 4-DOF hand and (with `material_id` or `isolator`) the 5-DOF hand + isolator with the
     recorded handle acceleration (handle motion): RMS and Wh-weighted RMS [m/s^2] at every segment and the
     reduction [%]. Plotly: grouped bars per segment."""
@@ -43,7 +43,7 @@ def predict(session: SessionDep, body: PredictCreate, format: FormatQuery = "jso
 
 
 @router.post("/fit", response_model=FitPublic | PlotlyFigure, responses=error_responses(404))
-def fit(session: SessionDep, body: FitCreate, format: FormatQuery = "json") -> FitPublic | JSONResponse:
+def fit(session: ReadSessionDep, body: FitCreate, format: FormatQuery = "json") -> FitPublic | JSONResponse:
     """Fit isolator stiffness [N/m] and damping [N s/m] so that the 5-DOF handle -> fingers transmissibility
     matches the measured band ratio (isolator ride / bare ride) over the bands with signal; with `store`, the
     values go to the material (origin "fitted"). Plotly: measured vs model transmissibility."""
@@ -59,7 +59,7 @@ def fit(session: SessionDep, body: FitCreate, format: FormatQuery = "json") -> F
 
 @router.post("/design", response_model=DesignPublic | PlotlyFigure, responses=error_responses(404))
 def design(
-    session: SessionDep,
+    session: ReadSessionDep,
     body: DesignCreate,
     format: FormatQuery = "json",
     figure: Annotated[Literal["heatmap", "tornado"], Query(description="which figure for format=plotly")]

@@ -11,7 +11,7 @@ from typing import Annotated, Literal
 from fastapi import APIRouter, Query
 from fastapi.responses import JSONResponse
 
-from havlab.api.deps import SessionDep
+from havlab.api.deps import ReadSessionDep
 from havlab.api.schemas.analysis import PlotlyFigure
 from havlab.api.schemas.common import error_responses
 from havlab.api.schemas.simulations import (
@@ -32,7 +32,7 @@ FormatQuery = Annotated[Literal["json", "plotly"], Query(description='"plotly": 
 
 @router.post("/time-response", response_model=TimeResponsePublic | PlotlyFigure)
 def post_time_response(
-    session: SessionDep,
+    session: ReadSessionDep,
     body: TimeResponseRequest,
     format: FormatQuery = "json",
     segment: Annotated[int | None, Query(ge=1, le=10, description="plotly: only this segment (1 = upper arm)")]
@@ -49,7 +49,7 @@ def post_time_response(
 
 @router.post("/frequency-response", response_model=FrequencyResponsePublic | PlotlyFigure)
 def post_frequency_response(
-    session: SessionDep, body: FrequencyResponseRequest, format: FormatQuery = "json"
+    session: ReadSessionDep, body: FrequencyResponseRequest, format: FormatQuery = "json"
 ) -> FrequencyResponsePublic | JSONResponse:
     """Transmissibility and accelerance per segment, driving-point impedance and apparent mass of one or more
     models; insertion ratios for hand / hand + isolator pairs (or every set plus `isolator`)."""
@@ -60,7 +60,7 @@ def post_frequency_response(
 
 
 @router.post("/modes", response_model=ModesPublic | PlotlyFigure)
-def post_modes(session: SessionDep, body: ModesRequest, format: FormatQuery = "json") -> ModesPublic | JSONResponse:
+def post_modes(session: ReadSessionDep, body: ModesRequest, format: FormatQuery = "json") -> ModesPublic | JSONResponse:
     """Undamped natural frequencies and mode shapes, damped modes (frequency, damping ratio) and over-damped
     roots of a model, with the handle free (force) or held (motion)."""
     result = svc.simulate_modes(session, body.model_dump())
