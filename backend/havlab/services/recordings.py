@@ -221,10 +221,19 @@ def find_channel(row: RecordingRow, channel: str | None) -> ChannelRow:
 
 @dataclass(frozen=True)
 class Window:
+    """Points of one channel for plotting: the requested window [s], the sample range the points cover (as
+    times [s] and a count), the sample times [s] and values [channel unit] as lists (non-finite values as None:
+    JSON has no NaN), and the store's `SampleWindow` (mode, bucket_s)."""
+
     channel: ChannelRow
     start_s: float
     end_s: float
     result: samples.SampleWindow
+    covered_start_s: float
+    covered_end_s: float
+    n_samples_covered: int
+    times_s: list[float]
+    values: list[float | None]
 
 
 def samples_window(
@@ -244,4 +253,9 @@ def samples_window(
         raise InvalidInputError(f"end_s ({t1} s) is before start_s ({t0} s)", loc=["query", "end_s"])
     result = samples.window(session, row.id, ch.index, n_samples=row.n_samples, sample_rate_hz=row.sample_rate_hz,
                             start_s=t0, end_s=t1, max_points=max_points)
-    return Window(ch, t0, t1, result)
+    fs = row.sample_rate_hz
+    values = [v if math.isfinite(v) else None for v in result.values.astype(float).tolist()]
+    return Window(ch, t0, t1, result, covered_start_s=result.first_index / fs,
+                  covered_end_s=max(result.stop_index - 1, result.first_index) / fs,
+                  n_samples_covered=result.stop_index - result.first_index, times_s=result.times_s.tolist(),
+                  values=values)  # fmt: skip

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterator
 from typing import Annotated
 from urllib.parse import quote
@@ -139,24 +138,22 @@ def get_samples(
     """Samples of one channel between start_s and end_s: every sample when they are at most max_points, else
     MinMaxLTTB (windows up to 2^18 samples) or per-bucket min and max from the stored pyramid."""
     w = svc.samples_window(session, recording, channel=channel, start_s=start_s, end_s=end_s, max_points=max_points)
-    r, fs = w.result, recording.sample_rate_hz
-    values = r.values.astype(float)
     body = {
         "recording_id": recording.id,
         "channel": ChannelPublic.model_validate(w.channel).model_dump(),
-        "mode": r.mode,
-        "sample_rate_hz": fs,
+        "mode": w.result.mode,
+        "sample_rate_hz": recording.sample_rate_hz,
         "start_s": w.start_s,
         "end_s": w.end_s,
-        "covered_start_s": r.first_index / fs,
-        "covered_end_s": max(r.stop_index - 1, r.first_index) / fs,
-        "n_samples_covered": r.stop_index - r.first_index,
-        "bucket_s": r.bucket_s,
-        "n_points": int(values.size),
+        "covered_start_s": w.covered_start_s,
+        "covered_end_s": w.covered_end_s,
+        "n_samples_covered": w.n_samples_covered,
+        "bucket_s": w.result.bucket_s,
+        "n_points": len(w.values),
         "time_unit": "s",
         "unit": w.channel.unit,
-        "times_s": r.times_s.tolist(),
-        "values": [v if math.isfinite(v) else None for v in values.tolist()],
+        "times_s": w.times_s,
+        "values": w.values,
     }
     # pydantic-core's (Rust) encoder: ~10x faster than json.dumps on the 2 x 4000 floats (bench_samples, issue 7)
     return Response(to_json(body), media_type="application/json")
