@@ -212,3 +212,27 @@ def test_fit_computes_without_holding_the_write_lock(app: FastAPI, client: TestC
     assert r.json()["stored"] and r.json()["material"] == {"id": mid, "name": "Renamed gel"}
     gel = client.get(f"/api/materials/{mid}").json()
     assert gel["name"] == "Renamed gel" and gel["stiffness_n_per_m"] == r.json()["stiffness_n_per_m"]
+
+
+def test_fit_material_deleted_meanwhile_is_404_and_nothing_stored(app: FastAPI, client: TestClient,
+                                                                  rides: dict[str, Any],
+                                                                  monkeypatch: pytest.MonkeyPatch) -> None:
+    from havlab.services import isolators as svc
+
+    database = app.state.database
+    other = client.post("/api/materials", json={"name": "Short-lived foam"}).json()
+    real = svc.fit_isolator_spectra
+
+    def fit_while_deleted(*args: Any, **kwargs: Any) -> Any:
+        assert client.delete(f"/api/materials/{other['id']}").status_code == 204
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(svc, "fit_isolator_spectra", fit_while_deleted)
+    r = client.post("/api/isolators/fit", json={"bare_recording_id": rides["bare"]["id"],
+                                                "isolator_recording_id": rides["iso"]["id"],
+                                                "material_id": other["id"]})
+    assert r.status_code == 404 and "deleted during the fit" in r.json()["detail"], r.text
+    assert r.json()["errors"][0]["loc"] == ["body", "material_id"]
+    with database.session() as s:
+        assert s.get(Material, other["id"]) is None
+        assert s.get(Material, rides["material"]["id"]).stiffness_n_per_m is None
