@@ -134,7 +134,10 @@ def test_non_empty_destination_is_refused_unless_replace(src: str, make_url: Cal
 
 def test_refuses_unmigrated_source_and_same_database(tmp_path: Path) -> None:
     empty = f"sqlite:///{tmp_path / 'empty.db'}"
-    create_engine(empty).dispose()
+    engine = create_engine(empty)
+    with engine.connect() as conn:
+        conn.execute(text("CREATE TABLE notes (x INTEGER)"))  # a SQLite file, but no HAVlab schema
+    engine.dispose()
     with pytest.raises(transfer.TransferError, match=r"schema revision none.*havlab db upgrade"):
         transfer.copy_database(empty, f"sqlite:///{tmp_path / 'd.db'}")
     src = f"sqlite:///{tmp_path / 's' / 'havlab.db'}"
