@@ -60,7 +60,7 @@ def test_modes_json_and_params_file(capsys: pytest.CaptureFixture[str], tmp_path
     out = run_json(capsys, "modes", "--params", str(path))
     assert_allclose(out["undamped"][0]["natural_frequency_hz"], 20 / (2 * np.pi))
     assert_allclose(out["damped"][0]["damping_ratio"], 0.1)
-    # s = -zeta w_n +/- j w_n sqrt(1 - zeta^2): the API's key names (one builder, services.simulate.modes_result)
+    # s = -zeta w_n +/- j w_n sqrt(1 - zeta^2): the API's key names (one builder, biodynamics.results.modes_to_dict)
     assert_allclose(out["damped"][0]["eigenvalue_real_per_s"], -0.1 * 20)
     assert_allclose(abs(out["damped"][0]["eigenvalue_imag_per_s"]), 20 * np.sqrt(1 - 0.01))
     out = run_json(capsys, "modes", "--preset", "paper-4dof")

@@ -29,6 +29,9 @@ Frequency response (frequency.py)
 Modes (modes.py)
     modes(p, excitation="force"|"motion") -> Modes(undamped_frequencies_hz, mode_shapes, damped: DampedMode[],
     overdamped: OverdampedRoot[]).
+Result dicts (results.py)
+    time_response_to_dict(p, r, amplitude=, stride=None), frequency_response_to_dict(p, r), modes_to_dict(r):
+    the JSON-ready shapes of the simulation API and `havlab simulate | frequency-response | modes --json`.
 Paper reproduction (paper.py)
     PAPER_STEP_AMPLITUDE_N, PAPER_SEGMENT_INDEX, reproduce_paper() -> PaperReproduction; docs/paper-reproduction.md.
 """

@@ -19,8 +19,8 @@ from havlab.biodynamics import (
     modes,
     time_response,
 )
+from havlab.biodynamics.results import frequency_response_to_dict, modes_to_dict, time_response_to_dict
 from havlab.cli._output import print_json, print_table
-from havlab.services.simulate import frequency_response_result, modes_result, time_response_result
 
 PARAMETER_KEYS = ("name", "segment_names", "masses_kg", "damping_ns_per_m", "stiffness_n_per_m")
 
@@ -82,7 +82,7 @@ def _simulate_dict(args: argparse.Namespace) -> dict[str, Any]:
         "input": {"kind": r.input_kind, "amplitude": amplitude, "unit": r.input_unit, "duration_s": args.duration_s,
                   "sample_rate_hz": args.sample_rate_hz, "frequency_hz": args.frequency_hz,
                   "start_hz": args.start_hz, "end_hz": args.end_hz},
-        **time_response_result(params, r, amplitude=amplitude),
+        **time_response_to_dict(params, r, amplitude=amplitude),
     }
 
 
@@ -110,7 +110,7 @@ def _cmd_frequency_response(args: argparse.Namespace) -> int:
     params = _parameters(args)
     f = frequency_grid(args.start_hz, args.stop_hz, args.n_frequencies)
     r = frequency_response(params, f)
-    out = {"parameter_set": params.name, "frequencies_hz": f.tolist(), **frequency_response_result(params, r)}
+    out = {"parameter_set": params.name, "frequencies_hz": f.tolist(), **frequency_response_to_dict(params, r)}
     if args.json:
         print_json(out)
         return 0
@@ -127,7 +127,7 @@ def _cmd_frequency_response(args: argparse.Namespace) -> int:
 def _cmd_modes(args: argparse.Namespace) -> int:
     params = _parameters(args)
     r = modes(params, excitation=args.excitation)
-    out = {"parameter_set": params.name, **modes_result(r)}
+    out = {"parameter_set": params.name, **modes_to_dict(r)}
     if args.json:
         print_json(out)
         return 0

@@ -9,7 +9,6 @@ exhaust memory or CPU; beyond a cap the answer is a 422 naming the field.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict
 from typing import Any
 
 import numpy as np
@@ -17,8 +16,6 @@ from sqlalchemy.orm import Session
 
 from havlab.biodynamics import (
     PRESETS,
-    FrequencyResponse,
-    Modes,
     ParameterError,
     ParameterSet,
     TimeResponse,
@@ -26,10 +23,10 @@ from havlab.biodynamics import (
     frequency_response,
     insertion_ratio,
     modes,
-    static_deflection,
     time_response,
     with_isolator,
 )
+from havlab.biodynamics.results import frequency_response_to_dict, modes_to_dict, phase_deg, time_response_to_dict
 from havlab.services.errors import InvalidInputError, NotFoundError
 from havlab.services.recordings import find_channel
 from havlab.store import samples
@@ -166,40 +163,9 @@ def _check_samples(n: int, fs: float) -> None:
             f"duration_s <= {(MAX_TIME_SAMPLES - 1) / fs:g} s)", loc=["body", "duration_s"])  # fmt: skip
 
 
-def time_response_result(ps: ParameterSet, r: TimeResponse, *, amplitude: float,
-                         stride: int | None = None) -> dict[str, Any]:  # fmt: skip
-    """JSON-ready result of one model's time response (no session: `havlab simulate` uses it too).
-
-    Per-segment metrics [m/s^2, s, m] (with `stride`, also every stride-th sample of the acceleration [m/s^2],
-    velocity [m/s] and displacement [m]), the difference between the two solvers, their settings, and for a force
-    step the static deflection K^-1 b F [m] (else None).
-    """
-    segments = [asdict(m) for m in r.metrics]
-    if stride is not None:
-        for i, seg in enumerate(segments):
-            seg["acceleration_m_per_s2"] = r.acceleration_m_per_s2[i, ::stride].tolist()
-            seg["velocity_m_per_s"] = r.velocity_m_per_s[i, ::stride].tolist()
-            seg["displacement_m"] = r.displacement_m[i, ::stride].tolist()
-    force_step = r.input_kind == "step" and r.excitation == "force"
-    return {
-        "segments": segments,
-        "solver_max_difference": r.solver_max_difference,
-        "solver_max_difference_m_per_s2": r.solver_max_difference_m_per_s2,
-        "solver": {
-            "ivp_method": r.solver.ivp_method,
-            "ivp_rtol": r.solver.ivp_rtol,
-            "ivp_atol": list(r.solver.ivp_atol),
-            "ivp_function_evaluations": r.solver.ivp_nfev,
-            "ivp_samples": r.solver.ivp_samples,
-            "discretisation": r.solver.discretisation,
-        },
-        "static_deflection_m": static_deflection(ps, amplitude).tolist() if force_step else None,
-    }
-
-
 def _model_result(ps: ParameterSet, info: dict[str, Any], r: TimeResponse, stride: int,
                   amplitude: float) -> dict[str, Any]:  # fmt: skip
-    return {"parameter_set": info, **time_response_result(ps, r, amplitude=amplitude, stride=stride)}
+    return {"parameter_set": info, **time_response_to_dict(ps, r, amplitude=amplitude, stride=stride)}
 
 
 def simulate_time_response(session: Session, request: dict[str, Any]) -> dict[str, Any]:
@@ -257,31 +223,6 @@ def simulate_time_response(session: Session, request: dict[str, Any]) -> dict[st
 
 
 # ---------------------------------------------------------------- frequency response
-def _deg(z: np.ndarray) -> list[float]:
-    return np.degrees(np.angle(z)).tolist()
-
-
-def frequency_response_result(ps: ParameterSet, r: FrequencyResponse) -> dict[str, Any]:
-    """JSON-ready FRFs of one model (no session: `havlab frequency-response` uses it too): per segment the
-    transmissibility X_i / X_n and accelerance [m/s^2/N] (magnitude, phase [deg]); the driving-point impedance
-    [N s/m] and apparent mass [kg] at the handle."""
-    return {
-        "segments": [
-            {"index": i + 1, "name": name,
-             "transmissibility_magnitude": np.abs(r.transmissibility[i]).tolist(),
-             "transmissibility_phase_deg": _deg(r.transmissibility[i]),
-             "accelerance_magnitude_m_per_s2_per_n": np.abs(r.accelerance_m_per_s2_per_n[i]).tolist(),
-             "accelerance_phase_deg": _deg(r.accelerance_m_per_s2_per_n[i])}
-            for i, name in enumerate(ps.segment_names)
-        ],
-        "impedance_magnitude_ns_per_m": np.abs(r.impedance_ns_per_m).tolist(),
-        "impedance_phase_deg": _deg(r.impedance_ns_per_m),
-        "impedance_real_ns_per_m": r.impedance_ns_per_m.real.tolist(),
-        "apparent_mass_magnitude_kg": np.abs(r.apparent_mass_kg).tolist(),
-        "apparent_mass_phase_deg": _deg(r.apparent_mass_kg),
-    }  # fmt: skip
-
-
 def _frequencies(request: dict[str, Any]) -> np.ndarray:
     if request.get("frequencies_hz") is not None:
         f = np.asarray(request["frequencies_hz"], dtype=float)
@@ -331,39 +272,23 @@ def simulate_frequency_response(session: Session, request: dict[str, Any]) -> di
     for ps, info in models:
         r = frequency_response(ps, f)
         _finite(ps.name, r.transmissibility, r.accelerance_m_per_s2_per_n, r.impedance_ns_per_m)
-        results.append({"parameter_set": info, **frequency_response_result(ps, r)})
+        results.append({"parameter_set": info, **frequency_response_to_dict(ps, r)})
     ratios = []
     for i, j in pairs:
         ir = insertion_ratio(models[i][0], models[j][0], f)
         _finite(models[j][0].name, ir.same_force, ir.same_motion)
         ratios.append({"hand": i, "isolated": j,
                        "same_force_magnitude": np.abs(ir.same_force[0]).tolist(),
-                       "same_force_phase_deg": _deg(ir.same_force[0]),
+                       "same_force_phase_deg": phase_deg(ir.same_force[0]),
                        "same_motion_magnitude": np.abs(ir.same_motion[0]).tolist(),
-                       "same_motion_phase_deg": _deg(ir.same_motion[0])})  # fmt: skip
+                       "same_motion_phase_deg": phase_deg(ir.same_motion[0])})  # fmt: skip
     return {"frequencies_hz": f.tolist(), "results": results, "insertion_ratios": ratios}
 
 
 # ---------------------------------------------------------------- modes
-def modes_result(r: Modes) -> dict[str, Any]:
-    """JSON-ready modes of one model (no session: `havlab modes` uses it too): undamped natural frequencies [Hz]
-    and shapes, damped modes (eigenvalues [1/s]) and over-damped real roots."""
-    return {
-        "excitation": r.excitation,
-        "segment_names": list(r.segment_names),
-        "undamped": [{"mode": j + 1, "natural_frequency_hz": float(fr), "shape": r.mode_shapes[:, j].tolist()}
-                     for j, fr in enumerate(r.undamped_frequencies_hz)],
-        "damped": [{"natural_frequency_hz": d.natural_frequency_hz, "damped_frequency_hz": d.damped_frequency_hz,
-                    "damping_ratio": d.damping_ratio, "eigenvalue_real_per_s": d.eigenvalue_real,
-                    "eigenvalue_imag_per_s": d.eigenvalue_imag} for d in r.damped],
-        "overdamped": [{"eigenvalue_per_s": o.eigenvalue, "time_constant_s": o.time_constant_s,
-                        "corner_frequency_hz": o.corner_frequency_hz} for o in r.overdamped],
-    }
-
-
 def simulate_modes(session: Session, request: dict[str, Any]) -> dict[str, Any]:
     """Undamped natural frequencies and shapes, damped modes and over-damped roots of one model."""
     ps, info = resolve_parameter_set(session, request["parameter_set"], ["body", "parameter_set"])
     r = modes(ps, excitation=request.get("excitation", "force"))
     _finite(ps.name, r.undamped_frequencies_hz, r.mode_shapes)
-    return {"parameter_set": info, **modes_result(r)}
+    return {"parameter_set": info, **modes_to_dict(r)}
