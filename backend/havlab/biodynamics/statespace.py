@@ -18,12 +18,18 @@ Excitations (input u, one of them):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import control
 import numpy as np
 
 from havlab.biodynamics.chain import chain_matrices, check_excitation
 from havlab.biodynamics.parameters import ParameterSet
+
+if TYPE_CHECKING:
+    import control
+
+# python-control is imported where it is used: importing it pulls in matplotlib (~1 s of start-up for every
+# `havlab` command and server process), and only the state-space paths need it.
 
 
 @dataclass(frozen=True)
@@ -69,6 +75,8 @@ def output_names(n: int) -> list[str]:
 
 def state_space(params: ParameterSet, *, excitation: str = "force") -> control.StateSpace:
     """python-control StateSpace of the chain; input "F" [N] (force) or "a_h" [m/s^2] (motion); see module doc."""
+    import control
+
     m = state_matrices(params, excitation=excitation)
     n = params.n_dof
     return control.StateSpace(

@@ -27,7 +27,6 @@ import itertools
 from collections.abc import Callable
 from dataclasses import dataclass
 
-import control
 import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
@@ -215,6 +214,8 @@ def exact_states(
         for j in range(nx):
             q[j] = lfilter([1.0], [1.0, -lam[j]], drive[j])
         return (vec @ q).real, "exact: matrix exponential, first-order hold, modal recursion (scipy lfilter)"
+    import control  # lazily: see havlab.biodynamics.statespace
+
     sys = control.StateSpace(a, b[:, None], np.eye(nx), np.zeros((nx, 1)))
     res = control.forced_response(sys, timepts=t, inputs=u, initial_state=z0)
     return np.asarray(res.outputs), "exact: matrix exponential, first-order hold (python-control forced_response)"

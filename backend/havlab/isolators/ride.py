@@ -34,7 +34,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import control
 import numpy as np
 from scipy import fft as sp_fft
 
@@ -200,6 +199,8 @@ def _frequency_path(params: ParameterSet, x: np.ndarray, fs: float, weighted: bo
 
 def _time_path(params: ParameterSet, x: np.ndarray, fs: float, acc: _Accumulator) -> None:
     """bio's exact discretisation in chunks of TIME_CHUNK_SAMPLES; the final state and sample carry over."""
+    import control  # lazily: see havlab.biodynamics.statespace
+
     sys = state_space(params, excitation="motion")
     n = params.n_dof
     z = np.zeros(2 * n)
