@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
 from havlab.biodynamics import PAPER_4DOF, PAPER_ISOLATOR, with_isolator
-from havlab.isolators import FitError, fit_isolator, isolated_transmissibility, predict_ride
+from havlab.isolators import FitError, fit_isolator, fit_to_dict, isolated_transmissibility, predict_ride
 from tests.isolators.conftest import band_limited_ride, broadband_ride
 
 FS = 5120.0
@@ -69,6 +71,12 @@ def test_bands_without_signal_are_dropped() -> None:
     assert fit.band_range_hz[1] < 1250.0
     assert not fit.used[fit.band_nominal_hz >= 800].any()
     assert_allclose([fit.stiffness_n_per_m, fit.damping_ns_per_m], [2.0e4, 50.0], rtol=0.02)
+    # the JSON view (API and CLI): unusable bands (NaN) are null, the rest as fitted
+    out = fit_to_dict(fit)
+    json.dumps(out, allow_nan=False)
+    measured = [b["measured"] for b in out["bands"]]
+    assert [m is None for m in measured] == np.isnan(fit.measured_transmissibility).tolist()
+    assert out["stiffness_n_per_m"] == fit.stiffness_n_per_m and out["n_bands"] == int(fit.used.sum())
 
 
 def test_too_few_bands_is_a_fit_error() -> None:

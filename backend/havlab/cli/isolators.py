@@ -11,7 +11,7 @@ from pathlib import Path
 from havlab.biodynamics import PRESETS
 from havlab.cli._output import print_json, print_table
 from havlab.io import ACCELERATION_UNIT, Recording, RecordingError, read_recording
-from havlab.isolators import FitError, IsolatorFit, fit_isolator
+from havlab.isolators import FitError, fit_isolator, fit_to_dict
 from havlab.signals.spectra import HAND_ARM_BAND_MAX_HZ, HAND_ARM_BAND_MIN_HZ
 
 
@@ -54,31 +54,6 @@ def _channel(rec: Recording, path: Path, name: str | None) -> tuple[str, object]
     raise ValueError(f"{path}: no acceleration channel ({ACCELERATION_UNIT}); units are {[c.unit for c in chans]}")
 
 
-def fit_to_dict(fit: IsolatorFit) -> dict:
-    """The `--json` shape (also a plain-Python view of an IsolatorFit)."""
-    return {
-        "stiffness_n_per_m": fit.stiffness_n_per_m,
-        "damping_ns_per_m": fit.damping_ns_per_m,
-        "stiffness_uncertainty_n_per_m": fit.stiffness_uncertainty_n_per_m,
-        "damping_uncertainty_ns_per_m": fit.damping_uncertainty_ns_per_m,
-        "correlation": fit.correlation,
-        "r_squared": fit.r_squared,
-        "rms_log_error_db": fit.rms_log_error_db,
-        "n_bands": fit.n_bands,
-        "band_range_hz": list(fit.band_range_hz),
-        "hand": fit.hand,
-        "measured_reduction_percent": fit.measured_reduction_percent,
-        "predicted_reduction_percent": fit.predicted_reduction_percent,
-        "measured_weighted_reduction_percent": fit.measured_weighted_reduction_percent,
-        "predicted_weighted_reduction_percent": fit.predicted_weighted_reduction_percent,
-        "bands": [
-            {"nominal_hz": float(f), "measured": float(m), "model": float(md), "used": bool(u)}
-            for f, m, md, u in zip(fit.band_nominal_hz, fit.measured_transmissibility, fit.model_transmissibility,
-                                   fit.used, strict=True)
-        ],
-    }
-
-
 def _fmt(v: float | None, unit: str, digits: int = 4) -> str:
     return "–" if v is None else f"{v:.{digits}g} {unit}"
 
@@ -113,6 +88,7 @@ def _fit(args: argparse.Namespace) -> int:
         print(f"                measured {fit.measured_weighted_reduction_percent:.2f} %, predicted "
               f"{fit.predicted_weighted_reduction_percent:.2f} % (Wh-weighted)")  # fmt: skip
     print()
-    rows = [[f"{b['nominal_hz']:g}", b["measured"], b["model"], "yes" if b["used"] else "no"] for b in out["bands"]]
+    rows = [[f"{b['nominal_hz']:g}", *("–" if b[k] is None else b[k] for k in ("measured", "model")),
+             "yes" if b["used"] else "no"] for b in out["bands"]]  # fmt: skip
     print_table(["band [Hz]", "measured T [-]", "model T [-]", "used"], rows)
     return 0

@@ -14,7 +14,7 @@ Isolator identification (fit.py)
     noise_floor_db=-50) -> IsolatorFit (stiffness_n_per_m, damping_ns_per_m, their 1-sigma uncertainties,
     r_squared, rms_log_error_db, bands used, measured vs model band transmissibility, measured vs predicted
     reductions); fit_isolator_spectra(bare_spectrum, isolator_spectrum, ...); isolated_transmissibility(hand, k, c,
-    f). FitError.
+    f); fit_to_dict(fit) -> the JSON-ready shape (API and `havlab fit-isolator --json`). FitError.
 Design exploration (design.py)
     design_spectrum(ride_spectrum) -> DesignSpectrum (Wh-weighted power on log bins);
     weighted_reduction_percent(hand, k, c, spectrum) (broadcast arrays); design_grid(spectrum, hand=,
@@ -35,7 +35,14 @@ from havlab.isolators.design import (
     sensitivity,
     weighted_reduction_percent,
 )
-from havlab.isolators.fit import FitError, IsolatorFit, fit_isolator, fit_isolator_spectra, isolated_transmissibility
+from havlab.isolators.fit import (
+    FitError,
+    IsolatorFit,
+    fit_isolator,
+    fit_isolator_spectra,
+    fit_to_dict,
+    isolated_transmissibility,
+)
 from havlab.isolators.ride import (
     METHODS,
     PathCheck,
@@ -77,6 +84,7 @@ __all__ = [
     "design_spectrum",
     "fit_isolator",
     "fit_isolator_spectra",
+    "fit_to_dict",
     "isolated_transmissibility",
     "kernel_length",
     "predict_ride",

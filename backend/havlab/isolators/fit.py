@@ -22,7 +22,9 @@ Jacobian at the solution: cov(ln k, ln c) = s^2 (J^T J)^-1 with s^2 = sum r^2 / 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -276,3 +278,34 @@ def isolated_transmissibility(hand: ParameterSet, stiffness_n_per_m: float, damp
     p = with_isolator(hand, mass_kg=PAPER_ISOLATOR["mass_kg"], stiffness_n_per_m=stiffness_n_per_m,
                       damping_ns_per_m=damping_ns_per_m)
     return np.abs(transmissibility_with_dc(p, np.asarray(frequencies_hz, dtype=float))[hand.n_dof - 1])
+
+
+def _finite_or_none(v: float | None) -> float | None:
+    return None if v is None or not math.isfinite(v) else float(v)
+
+
+def fit_to_dict(fit: IsolatorFit) -> dict[str, Any]:
+    """JSON-ready view of an IsolatorFit (the API's and `havlab fit-isolator --json`'s shape): k [N/m], c [N s/m],
+    their 1-sigma uncertainties, fit quality, the band table, reductions [%]; NaN as None (JSON has no NaN)."""
+    n = _finite_or_none
+    return {
+        "hand": fit.hand,
+        "stiffness_n_per_m": fit.stiffness_n_per_m,
+        "damping_ns_per_m": fit.damping_ns_per_m,
+        "stiffness_uncertainty_n_per_m": n(fit.stiffness_uncertainty_n_per_m),
+        "damping_uncertainty_ns_per_m": n(fit.damping_uncertainty_ns_per_m),
+        "correlation": n(fit.correlation),
+        "r_squared": n(fit.r_squared),
+        "rms_log_error_db": n(fit.rms_log_error_db),
+        "n_bands": fit.n_bands,
+        "band_range_hz": list(fit.band_range_hz),
+        "bands": [
+            {"nominal_hz": float(f), "measured": n(float(m)), "model": n(float(md)), "used": bool(u)}
+            for f, m, md, u in zip(fit.band_nominal_hz, fit.measured_transmissibility, fit.model_transmissibility,
+                                   fit.used, strict=True)
+        ],
+        "measured_reduction_percent": n(fit.measured_reduction_percent),
+        "predicted_reduction_percent": n(fit.predicted_reduction_percent),
+        "measured_weighted_reduction_percent": n(fit.measured_weighted_reduction_percent),
+        "predicted_weighted_reduction_percent": n(fit.predicted_weighted_reduction_percent),
+    }
