@@ -7,7 +7,7 @@ import sys
 from collections.abc import Sequence
 from typing import Any
 
-from havlab.services.jsonsafe import json_safe
+from havlab.jsonsafe import json_safe
 
 
 def print_json(obj: Any) -> None:

@@ -22,7 +22,6 @@ Jacobian at the solution: cov(ln k, ln c) = s^2 (J^T J)^-1 with s^2 = sum r^2 / 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -31,6 +30,7 @@ from scipy.optimize import least_squares
 
 from havlab.biodynamics import PAPER_4DOF, PAPER_ISOLATOR, ParameterSet, isolator_variants
 from havlab.isolators.ride import RideError, RideSpectrum, ride_spectrum, transmissibility_with_dc
+from havlab.jsonsafe import finite_or_none
 from havlab.signals import reduction_percent, third_octave_bands, wh_response
 from havlab.signals.spectra import HAND_ARM_BAND_MAX_HZ, HAND_ARM_BAND_MIN_HZ
 from havlab.signals.weighting import WH_MIN_SAMPLE_RATE_HZ
@@ -280,14 +280,10 @@ def isolated_transmissibility(hand: ParameterSet, stiffness_n_per_m: float, damp
     return np.abs(transmissibility_with_dc(p, np.asarray(frequencies_hz, dtype=float))[hand.n_dof - 1])
 
 
-def _finite_or_none(v: float | None) -> float | None:
-    return None if v is None or not math.isfinite(v) else float(v)
-
-
 def fit_to_dict(fit: IsolatorFit) -> dict[str, Any]:
     """JSON-ready view of an IsolatorFit (the API's and `havlab fit-isolator --json`'s shape): k [N/m], c [N s/m],
     their 1-sigma uncertainties, fit quality, the band table, reductions [%]; NaN as None (JSON has no NaN)."""
-    n = _finite_or_none
+    n = finite_or_none
     return {
         "hand": fit.hand,
         "stiffness_n_per_m": fit.stiffness_n_per_m,

@@ -5,7 +5,6 @@ samples, parameter sets and materials, turns core errors into InvalidInputError,
 
 from __future__ import annotations
 
-import math
 import time
 from typing import Any
 
@@ -31,6 +30,7 @@ from havlab.isolators import (
     sensitivity,
     weighted_reduction_percent,
 )
+from havlab.jsonsafe import finite_or_none as _num
 from havlab.services.errors import InvalidInputError, NotFoundError
 from havlab.services.materials import get_material
 from havlab.services.parameter_sets import get_parameter_set, to_parameter_set
@@ -49,10 +49,6 @@ PREVIEW_MAX_POINTS = 2000
 MIN_SAMPLES = 64
 #: Samples of the frequency-vs-time path check reported with each prediction (the start of the ride).
 CHECK_MAX_SAMPLES = 1 << 15
-
-
-def _num(v: float | None) -> float | None:
-    return None if v is None or not math.isfinite(v) else float(v)
 
 
 def _list(a: np.ndarray) -> list[float | None]:

@@ -22,10 +22,10 @@ from typing import Any
 from sqlalchemy.orm import Session
 
 from havlab import __version__
+from havlab.jsonsafe import json_safe
 from havlab.plots.reports import reduction_figure
 from havlab.plots.signals import comparison_figure
 from havlab.services.compare import compare
-from havlab.services.jsonsafe import json_safe
 
 CSV_COLUMNS = ("role", "recording_id", "label", "material", "channel", "baseline_channel", "rms_m_per_s2",
                "reduction_percent", "weighted_rms_m_per_s2", "weighted_reduction_percent", "tr_m", "tr_h")

@@ -7,13 +7,13 @@ sizes, whatever the recording length); `analyse_recording` feeds it from an in-m
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
 
+from havlab.jsonsafe import finite_or_none as _num
 from havlab.signals.exposure import REFERENCE_DURATION_S, ExposureAssessment, assess_exposure
 from havlab.signals.metrics import SignalStats, vector_sum
 from havlab.signals.spectra import (
@@ -241,10 +241,6 @@ def analyse_recording(
         band_max_hz=band_max_hz,
     )
     return RecordingAnalysis(**{**result.__dict__, "skipped_channels": skipped})
-
-
-def _num(v: float | None) -> float | None:
-    return None if v is None or not math.isfinite(v) else float(v)
 
 
 def analysis_to_dict(a: RecordingAnalysis, *, exposure_s: float | None = None) -> dict:

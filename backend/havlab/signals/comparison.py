@@ -6,12 +6,12 @@ implementation. Channels are matched by name, or by position when the names diff
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from havlab.jsonsafe import finite_or_none as _num
 from havlab.signals.analysis import ChannelAnalysis, RecordingAnalysis
 from havlab.signals.transmissibility import band_means, band_transmissibility, reduction_percent
 
@@ -102,10 +102,6 @@ def compare_analyses(
         band_nominal_hz=baseline.bands.nominal_hz,
         a_hv_reduction_percent=a_hv_red,
     )
-
-
-def _num(v: float | None) -> float | None:
-    return None if v is None or not math.isfinite(v) else float(v)
 
 
 def comparison_to_dict(c: Comparison) -> dict:

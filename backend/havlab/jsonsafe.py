@@ -1,4 +1,7 @@
-"""JSON-safe values: what `json.dumps(..., allow_nan=False)` accepts (the CLI's `--json` and the HTML reports)."""
+"""JSON-safe values: what `json.dumps(..., allow_nan=False)` accepts (JSON has no NaN or infinity).
+
+Standard library only, so that every layer (the pure packages' `*_to_dict` views, services, CLI) can use it.
+"""
 
 from __future__ import annotations
 
@@ -18,3 +21,8 @@ def json_safe(obj: Any) -> Any:
     if hasattr(obj, "tolist"):
         return json_safe(obj.tolist())
     return obj
+
+
+def finite_or_none(v: float | None) -> float | None:
+    """`v` as a float, or None when it is None, NaN or infinite."""
+    return None if v is None or not math.isfinite(v) else float(v)
