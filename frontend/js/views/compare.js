@@ -9,7 +9,7 @@ import { isSynthetic } from "../firstrun.js";
 import { figureBlock, barFigure, purgeAll, COLORS } from "../plots.js";
 import { materialLabel } from "./recordings.js";
 import { withIsolator } from "./models.js";
-import { h, replace, append, dataTable, field, num, loading, empty, errorBox, note, select, radioGroup, syntheticBadge } from "../util.js";
+import { h, replace, append, dataTable, field, num, loading, empty, errorBox, note, select, radioGroup, syntheticBadge, downloadBlob } from "../util.js";
 
 function pick(obj, keys) {
   for (const k of keys) if (obj && obj[k] !== undefined && obj[k] !== null) return obj[k];
@@ -144,7 +144,7 @@ async function render(root, ctx) {
       } catch {
         fig = null;
       }
-      await showResults(ans, fig);
+      await showResults(ans, fig, body);
     } catch (err) {
       replace(results, errorBox(err, "The comparison failed"));
     } finally {
@@ -156,7 +156,35 @@ async function render(root, ctx) {
     run();
   });
 
-  async function showResults(ans, fig) {
+  /** The export bar: the comparison as one self-contained HTML report (opens offline) and its tables as CSV. */
+  function exportBar(body) {
+    const status = h("span", { class: "muted", "aria-live": "polite" });
+    const button = (id, text, ext, path) => {
+      const b = h("button", { type: "button", class: "btn", id, text });
+      b.addEventListener("click", async () => {
+        b.disabled = true;
+        replace(status, `Preparing the ${ext.toUpperCase()} file…`);
+        try {
+          const response = await api.request("POST", path, { json: body, raw: true });
+          downloadBlob(`havlab-comparison-${body.baseline_recording_id}.${ext}`, await response.blob());
+          replace(status, `Downloaded havlab-comparison-${body.baseline_recording_id}.${ext}.`);
+        } catch (err) {
+          replace(status, errorBox(err, `The ${ext.toUpperCase()} export failed`));
+        } finally {
+          b.disabled = false;
+        }
+      });
+      return b;
+    };
+    return h("section", { class: "panel export-bar", "aria-labelledby": "export-title" },
+      h("h2", { id: "export-title", text: "Export this comparison" }),
+      h("p", { class: "muted", text: "The HTML report holds Table 3, the band transmissibility and the interactive figures in one file that opens offline; the CSV holds the table with one transmissibility column per third-octave band." }),
+      h("div", { class: "form-actions" },
+        button("export-html", "Download HTML report", "html", "/api/reports/comparison.html"),
+        button("export-csv", "Download table (CSV)", "csv", "/api/reports/comparison.csv"), status));
+  }
+
+  async function showResults(ans, fig, body) {
     const recName = (id) => (recordings.find((r) => r.id === id) || {}).name || `recording ${id}`;
     const base = ans.baseline || {};
     const baseRows = (base.channels || []).map((c) => ({ recording_id: base.recording_id, label: base.label, material: base.material, channel: c.name, rms_m_per_s2: c.rms_m_per_s2, weighted_rms_m_per_s2: c.weighted_rms_m_per_s2, reduction_percent: null, weighted_reduction_percent: null, baseline: true }));
@@ -185,7 +213,7 @@ async function render(root, ctx) {
     const chSelect = select(channels.map((c) => ({ value: c, label: c })), channel, { id: "cmp-channel" });
     const chartSlot = h("div");
     const trPanel = h("section", { class: "panel", "aria-labelledby": "tr-cmp-title" });
-    out.push(h("div", { class: "toolbar" }, field("Channel for the charts", chSelect)), chartSlot, trPanel);
+    out.push(h("div", { class: "toolbar" }, field("Channel for the charts", chSelect)), chartSlot, trPanel, exportBar(body));
     replace(results, out);
 
     const hand = await api.listAll("/api/parameter-sets").then((s) => s.find((x) => x.name === "paper-4dof") || s.find((x) => x.n_dof === 4)).catch(() => null);

@@ -42,7 +42,7 @@ function uploadPanel(materials, onUploaded) {
   const axisSelect = select([{ value: "", label: "from the file" }, "x", "y", "z"], "", { name: "axis" });
   fields.axis = field("Axis", axisSelect);
   const rateInput = h("input", { type: "text", inputmode: "decimal", name: "sample_rate_hz", placeholder: "from the file" });
-  fields.sample_rate_hz = field("Sample rate", rateInput, { unit: "Hz", hint: "only for files without a time column" });
+  fields.sample_rate_hz = field("Sample rate", rateInput, { unit: "Hz", hint: "for files without a time column; overrides an irregular one" });
   const toolInput = h("input", { type: "text", name: "vehicle_or_tool", maxlength: "300", placeholder: "e.g. city bike" });
   fields.vehicle_or_tool = field("Vehicle or tool", toolInput);
   const speedInput = h("input", { type: "text", inputmode: "decimal", name: "speed_kmh" });
@@ -79,6 +79,7 @@ function uploadPanel(materials, onUploaded) {
     replace(general);
     chosen.textContent = file ? `${file.name} · ${bytes(file.size)}` : "";
     if (file && !nameInput.value) nameInput.placeholder = file.name.replace(/\.[^.]+$/, "");
+    if (file && /\.(lvm|tdms)$/i.test(file.name)) resampleBox.checked = false; // resampling is for CSV time columns
   }
   fileInput.addEventListener("change", () => choose(fileInput.files[0]));
   drop.addEventListener("click", () => fileInput.click());
@@ -105,6 +106,7 @@ function uploadPanel(materials, onUploaded) {
     ev.preventDefault();
     for (const row of Object.values(fields)) row.setError("");
     replace(general);
+    fields.resample.classList.remove("field-attention");
     if (!file) {
       replace(general, note("error", "Choose a file first (drop it on the box above or click it)."));
       return;
@@ -167,12 +169,29 @@ function uploadPanel(materials, onUploaded) {
       chosen.textContent = "";
       nameInput.value = "";
       nameInput.placeholder = "from the file name";
+      // Rate and resampling belong to the file just stored: the next file (an LVM, say) starts from its own clock.
+      resampleBox.checked = false;
+      rateInput.value = "";
       replace(general, note("success", `Stored “${rec.name}”: ${rec.channels ? rec.channels.length : "?"} channel(s), ${num(rec.sample_rate_hz)} Hz, ${duration(rec.duration_s)}. `, h("a", { href: `#/recording/${rec.id}`, text: "Open it" })));
       onUploaded(rec);
     }).catch((err) => {
       progressRow.classList.add("hidden");
       const rest = showFieldErrors(fields, err);
-      replace(general, errorBox({ detail: err.detail, errors: rest }, err.status === 413 ? "File too large" : "The recording was not stored"));
+      const box = errorBox({ detail: err.detail, errors: rest }, err.status === 413 ? "File too large" : "The recording was not stored");
+      if (/not uniformly sampled/i.test(err.detail || "") && !resampleBox.checked) {
+        // Phone and IMU exports stamp each sample with jittery clock times: say in words which of the two ways
+        // through fits, and offer the usual one as a button.
+        const again = h("button", { type: "button", class: "btn btn-primary", id: "upload-resample-again", text: "Resample and upload again" });
+        again.addEventListener("click", () => {
+          resampleBox.checked = true;
+          form.requestSubmit();
+        });
+        box.appendChild(h("div", { class: "irregular-help" },
+          h("p", { text: "The time column of this file is irregular (typical of phone and IMU apps). Either resample it onto a uniform grid at its median step (tick “Resample an irregular time column”), or type the true sample rate in “Sample rate” to ignore the time column." }),
+          again));
+        fields.resample.classList.add("field-attention");
+      }
+      replace(general, box);
     }).finally(() => {
       submit.disabled = false;
       cancel.classList.add("hidden");
