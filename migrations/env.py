@@ -42,12 +42,12 @@ def run_migrations_online() -> None:
             context.run_migrations()
         return
     from havlab.config import Settings
-    from havlab.store.db import make_engine
+    from havlab.store.db import make_engine, migration_connection
 
     url = config.get_main_option("sqlalchemy.url") or Settings().database_url
     engine = make_engine(url)
     try:
-        with engine.begin() as conn:
+        with migration_connection(engine) as conn:  # SQLite: foreign keys off around the batch table recreates
             _configure(conn)
             with context.begin_transaction():
                 context.run_migrations()

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from sqlalchemy import Engine, create_engine, event, text
+from sqlalchemy import Connection, Engine, create_engine, event, text
 from sqlalchemy.engine import make_url
 from sqlalchemy.orm import Session, sessionmaker
 from sqlalchemy.pool import NullPool
@@ -145,12 +145,47 @@ def _migration_lock(engine: Engine) -> Iterator[Any]:
             fcntl.flock(fh, fcntl.LOCK_UN)
 
 
+class ForeignKeyViolationError(RuntimeError):
+    """A migration left rows whose foreign keys point nowhere (SQLite `PRAGMA foreign_key_check`)."""
+
+
+@contextlib.contextmanager
+def migration_connection(engine: Engine) -> Iterator[Connection]:
+    """A connection in one transaction for running migrations.
+
+    SQLite: foreign keys are switched OFF around the transaction (the pragma is a no-op inside one), because a
+    batch migration recreates a table (copy, DROP, rename) and DROP TABLE with foreign keys ON would run the
+    children's ON DELETE CASCADE/RESTRICT (sqlite.org/lang_altertable.html, "12 steps"; Alembic batch docs).
+    Before the commit `PRAGMA foreign_key_check` must be empty (else ForeignKeyViolationError and a rollback);
+    afterwards the pragma is back ON. PostgreSQL: a plain `engine.begin()`.
+    """
+    if engine.dialect.name != "sqlite":
+        with engine.begin() as conn:
+            yield conn
+        return
+    with engine.connect() as conn:
+        raw = conn.connection.dbapi_connection  # not conn.exec_driver_sql: that would BEGIN first
+        assert raw is not None
+        raw.execute("PRAGMA foreign_keys=OFF")
+        try:
+            with conn.begin():
+                yield conn
+                bad = conn.exec_driver_sql("PRAGMA foreign_key_check").fetchall()
+                if bad:
+                    raise ForeignKeyViolationError(
+                        f"migration left {len(bad)} rows with dangling foreign keys, first: {tuple(bad[0])}; "
+                        "rolled back"
+                    )
+        finally:
+            raw.execute("PRAGMA foreign_keys=ON")
+
+
 def upgrade(engine: Engine, revision: str = "head") -> None:
     """Apply Alembic migrations up to `revision` (idempotent; safe when several processes start together)."""
     from alembic import command
 
     cfg = alembic_config(str(engine.url.render_as_string(hide_password=False)))
-    with _migration_lock(engine), engine.begin() as conn:
+    with _migration_lock(engine), migration_connection(engine) as conn:
         cfg.attributes["connection"] = conn
         command.upgrade(cfg, revision)
 
@@ -160,7 +195,7 @@ def downgrade(engine: Engine, revision: str) -> None:
     from alembic import command
 
     cfg = alembic_config(str(engine.url.render_as_string(hide_password=False)))
-    with _migration_lock(engine), engine.begin() as conn:
+    with _migration_lock(engine), migration_connection(engine) as conn:
         cfg.attributes["connection"] = conn
         command.downgrade(cfg, revision)
 

@@ -39,6 +39,12 @@ NAMING_CONVENTION = {
 }
 
 
+#: ids users see (in URLs, saved links, scripts) are never reused after a delete: SQLite's AUTOINCREMENT
+#: (sqlite.org/autoinc.html; without it a new row may take the largest id once it is deleted); PostgreSQL's
+#: sequences never reuse. Migration 0004 recreates the existing SQLite tables with it.
+SQLITE_AUTOINCREMENT: dict[str, Any] = {"sqlite_autoincrement": True}
+
+
 class UTCDateTime(TypeDecorator[datetime]):
     """DateTime stored as UTC; always returned timezone-aware (SQLite keeps no zone, PostgreSQL timestamptz)."""
 
@@ -71,6 +77,7 @@ class Material(Base):
     """An isolator material; its dynamic properties (paper Table 1 row 5) stay null until known."""
 
     __tablename__ = "materials"
+    __table_args__ = SQLITE_AUTOINCREMENT
 
     id: Mapped[int] = mapped_column(Integer, primary_key=True)
     name: Mapped[str] = mapped_column(String(200), unique=True)
@@ -91,6 +98,7 @@ class ParameterSetRow(Base):
     """A lumped chain (havlab.biodynamics.ParameterSet) as stored; presets are read-only."""
 
     __tablename__ = "parameter_sets"
+    __table_args__ = SQLITE_AUTOINCREMENT
 
     id: Mapped[int] = mapped_column(Integer, primary_key=True)
     name: Mapped[str] = mapped_column(String(200), unique=True)
@@ -110,6 +118,7 @@ class RecordingRow(Base):
     """A stored recording: metadata, ride/tool conditions; channels, samples and the file hang off it."""
 
     __tablename__ = "recordings"
+    __table_args__ = SQLITE_AUTOINCREMENT
 
     id: Mapped[int] = mapped_column(Integer, primary_key=True)
     name: Mapped[str] = mapped_column(String(300), index=True)
