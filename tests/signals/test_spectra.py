@@ -135,3 +135,16 @@ def test_spectrogram_matches_psd_on_average() -> None:
     sg = spectrogram(x, fs=FS, nperseg=2048)
     assert sg.psd.shape == (1025, sg.times_s.size)
     assert_allclose(np.sum(sg.psd.mean(axis=-1)) * sg.frequencies_hz[1], np.mean(x**2), rtol=1e-2)
+
+
+def test_bands_narrower_than_the_line_spacing_are_nan() -> None:
+    # 0.04 s at 50 kHz: df = 25 Hz, so bands narrower than 25 Hz (centres below ~108 Hz) cannot be resolved;
+    # before, they reported a share of the neighbouring lines (for a 10-sample file, of the DC line).
+    x = np.random.default_rng(7).normal(size=2000) + 3.0
+    s = psd(x, fs=50_000.0)
+    b = third_octave_bands()
+    band = third_octave_rms(s, b)
+    width = b.upper_hz - b.lower_hz
+    assert_allclose(s.frequencies_hz[1], 25.0)
+    assert np.all(np.isnan(band[width < 25.0])) and np.all(np.isfinite(band[width >= 25.0]))
+    assert np.all(np.isnan(third_octave_rms(psd(x[:10], fs=25_600.0), b)))

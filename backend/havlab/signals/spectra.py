@@ -227,7 +227,9 @@ def band_power(
 def third_octave_rms(spectrum: Spectrum, bands: ThirdOctaveBands, *, weighting: str = "none") -> np.ndarray:
     """Band RMS [unit] from a PSD `spectrum` [unit^2/Hz]; weighting "wh" applies |Wh(f)|^2 (ISO 5349-1 Annex A).
 
-    Bands reaching beyond the Nyquist frequency of the spectrum are NaN.
+    Bands reaching beyond the Nyquist frequency of the spectrum are NaN, and so are bands narrower than the line
+    spacing df = fs / nperseg (a segment shorter than 1 / bandwidth cannot resolve the band: its "value" would be
+    a share of a neighbouring line, e.g. of the DC line for a 10-sample recording).
     """
     values = spectrum.values
     if weighting == "wh":
@@ -236,7 +238,10 @@ def third_octave_rms(spectrum: Spectrum, bands: ThirdOctaveBands, *, weighting: 
         raise ValueError(f"unknown weighting {weighting!r}; use 'none' or 'wh'")
     p = band_power(spectrum.frequencies_hz, values, bands.lower_hz, bands.upper_hz)
     out = np.sqrt(np.maximum(p, 0.0))
-    return np.where(bands.upper_hz <= spectrum.frequencies_hz[-1] * (1 + 1e-12), out, np.nan)
+    f = spectrum.frequencies_hz
+    df = f[1] - f[0] if f.size > 1 else np.inf
+    resolved = (bands.upper_hz <= f[-1] * (1 + 1e-12)) & (bands.upper_hz - bands.lower_hz >= df * (1 - 1e-12))
+    return np.where(resolved, out, np.nan)
 
 
 def spectrogram(x: np.ndarray, *, fs: float, nperseg: int = 4096, noverlap: int | None = None) -> Spectrogram:
