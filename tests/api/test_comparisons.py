@@ -60,8 +60,14 @@ def test_paper_table3(client: TestClient, upload_csv: Callable[..., Any]) -> Non
 def test_comparison_errors(client: TestClient, upload_csv: Callable[..., Any]) -> None:
     ids = _upload_table3(client, upload_csv)
     base = ids["without isolator"]
-    r = client.post("/api/comparisons", json={"baseline_recording_id": base, "recording_ids": [9999]})
-    assert r.status_code == 404
+    silicon = ids["silicon rubber 2 mm"]
+    r = client.post("/api/comparisons", json={"baseline_recording_id": base, "recording_ids": [silicon, 9999]})
+    assert r.status_code == 404 and r.json()["errors"][0]["loc"] == ["body", "recording_ids", 1]  # the id at fault
+    r = client.post("/api/comparisons", json={"baseline_recording_id": 9999, "recording_ids": [silicon]})
+    assert r.status_code == 404 and r.json()["errors"][0]["loc"] == ["body", "baseline_recording_id"]
+    short = upload_csv(name="short", samples=np.ones((1, 8)), sample_rate_hz=FS)["id"]  # too short to analyse
+    r = client.post("/api/comparisons", json={"baseline_recording_id": short, "recording_ids": [silicon]})
+    assert r.status_code == 422 and r.json()["errors"][0]["loc"] == ["body", "baseline_recording_id"]
     r = client.post("/api/comparisons", json={"baseline_recording_id": base, "recording_ids": []})
     assert r.status_code == 422
     r = client.post("/api/comparisons", json={"baseline_recording_id": base, "recording_ids": [base]})
@@ -69,7 +75,6 @@ def test_comparison_errors(client: TestClient, upload_csv: Callable[..., Any]) -
     other_rate = upload_csv(name="1024 Hz")["id"]
     r = client.post("/api/comparisons", json={"baseline_recording_id": base, "recording_ids": [other_rate]})
     assert r.status_code == 422 and "1024 Hz" in r.json()["detail"]
-    silicon = ids["silicon rubber 2 mm"]
     r = client.post("/api/comparisons", json={"baseline_recording_id": base, "recording_ids": [silicon],
                                               "weighting": "wk"})  # fmt: skip
     assert r.status_code == 422

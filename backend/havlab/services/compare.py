@@ -48,8 +48,8 @@ def compare(
         i = list(recording_ids).index(baseline_recording_id)
         raise InvalidInputError(f"recording {baseline_recording_id} is the baseline; compare it with others",
                                 loc=["body", "recording_ids", i])  # fmt: skip
-    base_row = get_recording(session, baseline_recording_id)
-    rows = [get_recording(session, rid) for rid in recording_ids]
+    base_row = get_recording(session, baseline_recording_id, loc=("body", "baseline_recording_id"))
+    rows = [get_recording(session, rid, loc=("body", "recording_ids", i)) for i, rid in enumerate(recording_ids)]
     if any(r.sample_rate_hz != base_row.sample_rate_hz for r in rows):
         bad = next(i for i, r in enumerate(rows) if r.sample_rate_hz != base_row.sample_rate_hz)
         raise InvalidInputError(
@@ -67,7 +67,10 @@ def compare(
     if hit is not None:
         return hit
     labels = _labels(rows)
-    base = analyse(session, base_row)
+    try:
+        base = analyse(session, base_row)
+    except InvalidInputError as err:
+        raise InvalidInputError(err.message, loc=["body", "baseline_recording_id"]) from None
     others = []
     for i, r in enumerate(rows):
         try:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import hashlib
 import math
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath, PureWindowsPath
@@ -38,11 +38,13 @@ METADATA_FIELDS = ("name", "material_id", "vehicle_or_tool", "speed_kmh", "surfa
 MAX_NAME = 300
 
 
-def get_recording(session: Session, recording_id: int) -> RecordingRow:
-    """The recording `recording_id` (with channels); NotFoundError otherwise."""
+def get_recording(session: Session, recording_id: int, *, loc: Sequence[str | int] = ("path", "recording_id")
+                  ) -> RecordingRow:
+    """The recording `recording_id` (with channels); NotFoundError otherwise, at `loc` (the path parameter,
+    or where a request body names the id, e.g. `("body", "recording_ids", 2)`)."""
     row = repository.get(session, RecordingRow, recording_id)
     if row is None:
-        raise NotFoundError(f"recording {recording_id} does not exist", loc=["path", "recording_id"])
+        raise NotFoundError(f"recording {recording_id} does not exist", loc=list(loc))
     return row
 
 
