@@ -28,7 +28,12 @@ export function withHouseLayout(layout = {}) {
   // A horizontal legend goes below the x-axis title, not on top of it.
   if (out.legend.orientation === "h" && (layout.legend || {}).y === undefined) Object.assign(out.legend, { yanchor: "top", y: -0.18 });
   for (const key of Object.keys(out)) {
-    if (/^[xy]axis\d*$/.test(key)) out[key] = { gridcolor: "#e5e9ef", zerolinecolor: "#c5ccd6", linecolor: "#9aa5b1", automargin: true, ...out[key] };
+    if (/^[xy]axis\d*$/.test(key)) {
+      out[key] = { gridcolor: "#e5e9ef", zerolinecolor: "#c5ccd6", linecolor: "#9aa5b1", automargin: true, ...out[key] };
+      // Log axes: full numbers at every tick ("0.03", "200"), not Plotly's bare mantissa digits ("3", "2") that
+      // read as the wrong decade.
+      if (out[key].type === "log" && out[key].tickformat === undefined) out[key].tickformat = "~g";
+    }
   }
   if (!out.xaxis) out.xaxis = { gridcolor: "#e5e9ef", automargin: true };
   if (!out.yaxis) out.yaxis = { gridcolor: "#e5e9ef", automargin: true };
@@ -80,6 +85,7 @@ export function figureBlock(fig, opts = {}) {
     }
     const layout = withHouseLayout(own);
     clampLogAxes(data, layout);
+    fitNarrow(layout, plotDiv.clientWidth);
     layout.height = opts.height || 380;
     const p = plotly().react(plotDiv, data, layout, CONFIG);
     if (opts.onRelayout && !listening) {
@@ -99,6 +105,22 @@ export function figureBlock(fig, opts = {}) {
   const draw = () => block.update(fig);
   if (fig) requestAnimationFrame(draw);
   return block;
+}
+
+/**
+ * On a narrow plot (a phone): a log x-axis labels only the decades (1, 10, 100, 1000 instead of 1, 2, 5, 10, 20,
+ * ... that run into each other), and a horizontal legend sits at the bottom of the whole figure, so rotated tick
+ * labels and the axis title cannot run under it.
+ */
+export function fitNarrow(layout, widthPx) {
+  if (!widthPx || widthPx >= 560) return layout;
+  for (const key of Object.keys(layout)) {
+    if (/^xaxis\d*$/.test(key) && layout[key].type === "log" && layout[key].dtick === undefined) layout[key] = { ...layout[key], dtick: 1 };
+  }
+  if (layout.legend && layout.legend.orientation === "h") {
+    layout.legend = { ...layout.legend, yref: "container", y: 0, yanchor: "bottom" };
+  }
+  return layout;
 }
 
 /**

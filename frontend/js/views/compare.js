@@ -39,7 +39,7 @@ function simulatedFigure(bandsHz, measured, simulated) {
   return {
     data,
     layout: {
-      xaxis: { title: { text: "frequency [Hz] (third-octave band centres)" }, type: "log" },
+      xaxis: { title: { text: "band centre frequency [Hz]" }, type: "log" },
       yaxis: { title: { text: "transmissibility handle → fingers [1]" }, type: "log" },
     },
   };
@@ -213,7 +213,7 @@ async function render(root, ctx) {
     const chSelect = select(channels.map((c) => ({ value: c, label: c })), channel, { id: "cmp-channel" });
     const chartSlot = h("div");
     const trPanel = h("section", { class: "panel", "aria-labelledby": "tr-cmp-title" });
-    out.push(h("div", { class: "toolbar" }, field("Channel for the charts", chSelect)), chartSlot, trPanel, exportBar(body));
+    out.push(exportBar(body), h("div", { class: "toolbar" }, field("Channel for the charts", chSelect)), chartSlot, trPanel);
     replace(results, out);
 
     const hand = await api.listAll("/api/parameter-sets").then((s) => s.find((x) => x.name === "paper-4dof") || s.find((x) => x.n_dof === 4)).catch(() => null);
@@ -230,7 +230,7 @@ async function render(root, ctx) {
     const simulated = [];
     let simError = null;
     if (hand) {
-      simulated.push({ name: "4-DOF bare hand (fingers move with the handle)", bare: true, x: [1, 2000], y: [1, 1] });
+      simulated.push({ name: "4-DOF bare hand (ratio 1)", bare: true, x: [1, 2000], y: [1, 1] });
       if (models.length) {
         try {
           const resp = await api.post("/api/simulations/frequency-response", { parameter_sets: models.map((m) => ({ values: m.set })), frequencies: { start_hz: 1, stop_hz: 2000, n: 300 } });
@@ -249,14 +249,14 @@ async function render(root, ctx) {
       replace(chartSlot, figureBlock(barFigure(cats, [
         { name: "RMS unweighted", y: these.map((r) => r.rms_m_per_s2), text: these.map((r) => (r.baseline || r.reduction_percent === null ? "" : `−${num(r.reduction_percent, 3)} %`)) },
         { name: "a_hw (Wh)", y: these.map((r) => r.weighted_rms_m_per_s2), text: these.map((r) => (r.baseline || r.weighted_reduction_percent === null ? "" : `−${num(r.weighted_reduction_percent, 3)} %`)) },
-      ], { yTitle: `RMS acceleration, ${channel} [m/s²]` }), { title: `RMS acceleration per ride (${channel})`, filename: "havlab-comparison-rms", height: 340 }));
+      ], { yTitle: "RMS [m/s²]" }), { title: `RMS acceleration per ride (${channel})`, filename: "havlab-comparison-rms", height: 340 }));
       const measured = these.filter((r) => !r.baseline && Array.isArray(r.band_transmissibility)).map((r) => ({ name: `${r.label} (${channel})`, material: r.material, x: ans.band_nominal_hz || [], y: r.band_transmissibility }));
       replace(trPanel, h("h2", { id: "tr-cmp-title", text: "Transmissibility: measured vs. model" }),
         h("p", { class: "muted", text: "Measured: third-octave band RMS of each isolator ride over that of the baseline ride (same channel). Model: |X_fingers / X_handle| of the 5-DOF chain with the material's m5, k5, c5 on the paper's 4-DOF hand; the bare 4-DOF hand grips the handle directly, so its ratio is 1." }),
         missing.length ? note("info", `No model curve for ${missing.join(", ")}: the material has no mass, stiffness and damping yet (Materials view).`) : null,
         simError ? errorBox(simError, "The model transmissibility could not be computed") : null,
         figureBlock(simulatedFigure(ans.band_nominal_hz || [], measured, simulated), { title: "Transmissibility handle → fingers per third-octave band", filename: "havlab-comparison-transmissibility", height: 420 }),
-        fig && fig.data ? figureBlock(fig, { title: "Comparison figure (server)", filename: "havlab-comparison", height: 420 }) : null);
+        fig && fig.data ? figureBlock(fig, { title: "Measured band transmissibility, every channel", filename: "havlab-comparison", height: 420 }) : null);
     }
     chSelect.addEventListener("change", () => {
       channel = chSelect.value;

@@ -41,6 +41,15 @@ function inlineSet(set) {
 }
 
 /** Editable parameter table; returns {el, values() -> set or null (invalid), changed()}. */
+/** Put the keyboard focus (and the view) on the first marked cell of the parameter table. */
+function focusInvalid(el) {
+  const bad = el.querySelector("input.invalid");
+  if (bad) {
+    bad.focus();
+    bad.scrollIntoView({ block: "center" });
+  }
+}
+
 function parameterEditor(set, onChange) {
   const inputs = [];
   const original = inlineSet(set);
@@ -142,6 +151,25 @@ export function modeRows(label, resp) {
   (resp.damped || []).forEach((d, i) => rows.push({ model: label, kind: "damped", n: i + 1, fn: d.natural_frequency_hz, fd: d.damped_frequency_hz, zeta: d.damping_ratio, tau: null, dominant: "" }));
   (resp.overdamped || []).forEach((o, i) => rows.push({ model: label, kind: "over-damped root", n: i + 1, fn: o.corner_frequency_hz, fd: null, zeta: null, tau: o.time_constant_s, dominant: "" }));
   return rows;
+}
+
+/**
+ * One colour per segment in the server's transmissibility figure (legend groups "m<model>s<segment>"): the
+ * magnitude and phase of a segment, and the 4-DOF and 5-DOF curves of it, share a colour; the models differ by
+ * dash. Without this Plotly cycles its colours trace by trace, so a segment's phase had another colour than its
+ * magnitude. The ratio's unit is named on the axis.
+ */
+export function segmentColours(fig) {
+  if (!fig || !Array.isArray(fig.data)) return fig;
+  const data = fig.data.map((t) => {
+    const m = /s(\d+)$/.exec(t.legendgroup || "");
+    return m ? { ...t, line: { ...(t.line || {}), color: COLORS[(Number(m[1]) - 1) % COLORS.length] } } : t;
+  });
+  const layout = { ...(fig.layout || {}) };
+  const yt = layout.yaxis && layout.yaxis.title;
+  const text = yt && (typeof yt === "string" ? yt : yt.text);
+  if (text && !/\[/.test(text)) layout.yaxis = { ...layout.yaxis, title: { ...(typeof yt === "string" ? {} : yt), text: `${text} [1]` } };
+  return { ...fig, data, layout };
 }
 
 async function render(root, ctx) {
@@ -297,6 +325,7 @@ async function render(root, ctx) {
     saveField.setError("");
     if (!values) {
       replace(saveMsg, note("error", "Fix the marked values first."));
+      focusInvalid(editorSlot);
       return;
     }
     const name = saveName.value.trim();
@@ -358,6 +387,7 @@ async function render(root, ctx) {
     const hand = editor.values();
     if (!hand) {
       replace(formMsg, note("error", "Some parameter values are not valid: see the marked cells."));
+      focusInvalid(editorSlot);
       return;
     }
     const { input, duration, rate, errors } = buildInput();
@@ -461,7 +491,7 @@ async function render(root, ctx) {
     // Transmissibility (server figure).
     const trSection = h("section", { class: "panel", "aria-labelledby": "tr-title" }, h("h2", { id: "tr-title", text: "Transmissibility" }));
     if (freq && freq.error) trSection.appendChild(errorBox(freq.error, "The frequency response could not be computed"));
-    else trSection.appendChild(figureBlock(freq, { title: "Transmissibility |X_i / X_handle| and phase", filename: "models-transmissibility", height: 560 }));
+    else trSection.appendChild(figureBlock(segmentColours(freq), { title: "Transmissibility |X_i / X_handle| and phase", filename: "models-transmissibility", height: 560 }));
     out.push(trSection);
 
     // Modes.

@@ -257,8 +257,21 @@ function renderMetrics(ans, hours, recId) {
   ];
   out.appendChild(dataTable(columns, channels, { filename: `recording-${recId}-metrics`, id: "metrics-table" }));
   const skipped = ans.skipped_channels || []; // [{name, reason}] from the analysis API
-  if (skipped.length) out.appendChild(h("p", { class: "muted", text: `Not analysed: ${skipped.map((s) => `${s.name} (${s.reason})`).join("; ")}.` }));
+  if (skipped.length) {
+    out.appendChild(h("div", { class: "skipped-channels", id: "skipped-channels" },
+      h("p", { class: "muted", text: `${skipped.length} channel${skipped.length === 1 ? " was" : "s were"} not analysed (ISO 5349-1 metrics need acceleration in m/s²):` }),
+      h("ul", { class: "muted" }, skipped.map((s) => h("li", {}, h("strong", { text: s.name }), `: ${reasonWords(s.reason)}`)))));
+  }
   return out;
+}
+
+/** A skipped channel's reason as people read it: "unit '' is not acceleration (m/s^2)" -> "no unit, not acceleration (m/s²)". */
+export function reasonWords(reason) {
+  return String(reason || "reason not given")
+    .replace(/^unit '' is /, "no unit, ")
+    .replace(/^unit '([^']*)' is /, "unit $1, ")
+    .replace(/\(m\/s\^2\)/g, "(m/s²)")
+    .replace(/m\/s\^2/g, "m/s²");
 }
 
 async function render(root, ctx) {
