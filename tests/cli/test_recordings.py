@@ -126,3 +126,23 @@ def test_unitless_channels_get_a_hint(tmp_path: Path, capsys: pytest.CaptureFixt
     assert code == 0
     rms = [c["rms_m_per_s2"] for c in json.loads(out)["channels"]]
     assert_allclose(rms, 9.80665 * np.array([1.0, 2.0, 3.0]), rtol=1e-6)  # g -> m/s^2
+
+
+def test_reader_notes_are_shown(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # what the reader assumed or changed (resampled time, units taken from --unitless-as) reaches the user
+    t = np.arange(2000) / 1000.0
+    t[1::2] += 0.0003  # irregular time column
+    f = tmp_path / "jitter.csv"
+    np.savetxt(f, np.column_stack([t, np.sin(2 * np.pi * 10 * t)]), delimiter=",", header="time [s],a [m/s^2]",
+               comments="", fmt="%.9g")
+    code, out, _ = _run(capsys, "analyze", str(f), "--resample", "--json")
+    assert code == 0 and any("resampled" in n for n in json.loads(out)["reader_notes"])
+    code, out, _ = _run(capsys, "analyze", str(f), "--resample")
+    assert code == 0 and "reader: " in out and "resampled" in out
+    xyz = tmp_path / "xyz.csv"
+    np.savetxt(xyz, np.column_stack([_sine(1.0), _sine(2.0), _sine(3.0)]), header="x y z", comments="", fmt="%.9g")
+    code, out, _ = _run(capsys, "compare", str(xyz), str(xyz), "--sample-rate-hz", str(FS), "--unitless-as", "g",
+                        "--json")  # fmt: skip
+    assert code == 0
+    notes = json.loads(out)["reader_notes"][str(xyz)]
+    assert "channel 'x' has no unit; taken as g (--unitless-as)" in notes

@@ -69,6 +69,8 @@ def _read(path: Path, args: argparse.Namespace) -> Recording:
     if not args.unitless_as:
         return rec
     factor = UNITLESS_FACTORS[args.unitless_as]
+    unitless = [c.name for c in rec.channels if not c.unit.strip()]
+    notes = (*rec.notes, *(f"channel {n!r} has no unit; taken as {args.unitless_as} (--unitless-as)" for n in unitless))
     channels = tuple(
         replace(c, unit=ACCELERATION_UNIT, samples=c.samples * factor) if not c.unit.strip() else c
         for c in rec.channels
@@ -78,7 +80,7 @@ def _read(path: Path, args: argparse.Namespace) -> Recording:
             replace(c, samples=c.samples - c.samples.mean()) if not o.unit.strip() else c
             for c, o in zip(channels, rec.channels, strict=True)
         )
-    return replace(rec, channels=channels)
+    return replace(rec, channels=channels, notes=notes)
 
 
 def _fail(command: str, err: Exception) -> int:
@@ -89,18 +91,24 @@ def _fail(command: str, err: Exception) -> int:
     return 2
 
 
-def _analyse_file(path: Path, args: argparse.Namespace, exposure_hours: float) -> RecordingAnalysis:
+def _analyse_file(
+    path: Path, args: argparse.Namespace, exposure_hours: float
+) -> tuple[RecordingAnalysis, list[str]]:
+    """The analysis of one file and the reader's notes on it (rate snapped, time resampled, units assumed,
+    channels excluded, ...): what the user needs to know to trust the figures."""
     if not exposure_hours >= 0:
         raise ValueError(f"--exposure-hours must be >= 0, got {exposure_hours}")
-    return analyse_recording(_read(path, args), exposure_s=exposure_hours * 3600.0)
+    rec = _read(path, args)
+    return analyse_recording(rec, exposure_s=exposure_hours * 3600.0), list(rec.notes)
 
 
 def _analyze(args: argparse.Namespace) -> int:
     try:
-        result = _analyse_file(args.file, args, args.exposure_hours)
+        result, notes = _analyse_file(args.file, args, args.exposure_hours)
     except (RecordingError, WeightingError, ValueError) as err:
         return _fail("analyze", err)
-    out = {"file": str(args.file), **analysis_to_dict(result, exposure_s=args.exposure_hours * 3600.0)}
+    out = {"file": str(args.file), **analysis_to_dict(result, exposure_s=args.exposure_hours * 3600.0),
+           "reader_notes": notes}
     if args.json:
         print_json(out)
         return 0
@@ -153,16 +161,20 @@ def _print_analysis(out: dict) -> None:
         print(f"HSE exposure points: {out['exposure_points']:.4g}")
     if out["weighting_note"]:
         print(f"note: {out['weighting_note']}")
+    for n in out["reader_notes"]:
+        print(f"reader: {n}")
 
 
 def _compare(args: argparse.Namespace) -> int:
     try:
-        base = _analyse_file(args.baseline, args, DEFAULT_EXPOSURE_HOURS)
-        others = [_analyse_file(f, args, DEFAULT_EXPOSURE_HOURS) for f in args.files]
-        comp = compare_analyses(base, others, [str(f) for f in args.files], baseline_label=str(args.baseline))
+        base, base_notes = _analyse_file(args.baseline, args, DEFAULT_EXPOSURE_HOURS)
+        done = [_analyse_file(f, args, DEFAULT_EXPOSURE_HOURS) for f in args.files]
+        comp = compare_analyses(base, [a for a, _ in done], [str(f) for f in args.files],
+                                baseline_label=str(args.baseline))
     except (RecordingError, WeightingError, ValueError) as err:
         return _fail("compare", err)
-    out = comparison_to_dict(comp)
+    notes = {str(args.baseline): base_notes, **{str(f): n for f, (_, n) in zip(args.files, done, strict=True)}}
+    out = {**comparison_to_dict(comp), "reader_notes": notes}
     if args.json:
         print_json(out)
         return 0
@@ -185,4 +197,7 @@ def _compare(args: argparse.Namespace) -> int:
         ["recording", "channel", "RMS [m/s^2]", "reduction", "Wh RMS [m/s^2]", "Wh reduction", "TR_M [-]", "TR_H [-]"],
         rows,
     )
+    for label, file_notes in notes.items():
+        for n in file_notes:
+            print(f"reader ({label}): {n}")
     return 0
