@@ -109,3 +109,12 @@ def test_timestamp_channel_left_out(tmp_path: Path) -> None:
     rec = read_tdms(p)
     assert rec.channel_names == ("a",)
     assert any("'Time' holds datetime64" in n for n in rec.notes)
+
+
+def test_ni_unit_description_when_no_unit_string(tmp_path: Path) -> None:
+    # DAQmx logging writes NI_UnitDescription rather than unit_string; the reader falls back to it
+    x = RNG.normal(size=64)
+    props = {"wf_increment": 1.0 / 25600, "NI_UnitDescription": "g"}
+    rec = read_tdms(_write(tmp_path / "d.tdms", {"G": {"ax": (x, props)}}))
+    assert rec.channels[0].unit == "m/s^2"
+    assert_allclose(rec.channels[0].samples, x * 9.80665)
