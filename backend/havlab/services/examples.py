@@ -240,7 +240,9 @@ def create_examples(session: Session) -> tuple[list[RecordingRow], bool]:
                                 "need its mass, stiffness and damping", field="material")
     other = _material(session, SYNTHETIC_MATERIAL["name"])
     if other is None:
-        other = materials.create_material(session, {**SYNTHETIC_MATERIAL, "properties_origin": "entered"})
+        other = materials.create_material(session, {**SYNTHETIC_MATERIAL, "properties_origin": "entered",
+                                                     "properties_source": "invented for the synthetic example set "
+                                                     "(4 x the paper's k5, lower c5)"})
     material_ids = {PAPER_MATERIAL_NAME: paper.id, SYNTHETIC_MATERIAL["name"]: other.id}
     rows: list[RecordingRow] = []
     try:

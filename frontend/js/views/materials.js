@@ -11,11 +11,22 @@ const ORIGINS = {
   fitted: "fitted from recordings",
 };
 
+/** Where m5, k5, c5 came from, in words: the origin, then the source unless it only repeats the origin. */
 export function originText(m) {
   const o = m.properties_origin;
   if (!o) return m.mass_kg === null && m.stiffness_n_per_m === null && m.damping_ns_per_m === null ? "not known yet" : "unknown origin";
   const base = ORIGINS[o] || o;
-  return m.properties_source ? `${base}: ${m.properties_source}` : base;
+  const src = (m.properties_source || "").trim();
+  if (!src || src.toLowerCase() === base.toLowerCase()) return base;
+  return src.toLowerCase().startsWith(o.slice(0, 5)) ? src : `${base}: ${src}`;
+}
+
+/** The origin cell: a short origin word and the source in words under it. */
+function originCell(m) {
+  const text = originText(m);
+  if (!m.properties_origin) return h("span", { class: "muted", text });
+  const word = { entered: "entered", paper: "paper", fitted: "fitted" }[m.properties_origin] || m.properties_origin;
+  return h("span", { class: "origin" }, h("span", { class: `badge badge-origin badge-${word}`, text: word }), " ", h("span", { text: text === ORIGINS[m.properties_origin] ? text.replace(/^\w+\s*/, "") : text.replace(/^(entered by a user|from the paper \(Table 1\)|fitted from recordings): /, "") }));
 }
 
 const NUMBER_FIELDS = [
@@ -46,6 +57,10 @@ function materialForm(material, onDone, onCancel) {
   ], material ? material.properties_origin || "" : "entered", { name: "properties_origin" });
   fields.properties_origin = field("Origin of the dynamic properties", originSelect, { hint: "set automatically when fitted from recordings" });
   grid.appendChild(fields.properties_origin);
+  const sourceInput = h("input", { type: "text", name: "properties_source", maxlength: "300", autocomplete: "off", value: material ? material.properties_source || "" : "", placeholder: "e.g. manufacturer datasheet, DMA test 2024-03" });
+  fields.properties_source = field("Source of m5, k5, c5 (in words)", sourceInput, { hint: "where the numbers come from; shown in the catalogue" });
+  fields.properties_source.classList.add("span-2");
+  grid.appendChild(fields.properties_source);
   const notes = h("textarea", { name: "notes", rows: "2" });
   notes.value = material ? material.notes || "" : "";
   fields.notes = field("Notes", notes);
@@ -81,6 +96,7 @@ function materialForm(material, onDone, onCancel) {
       if (f.key !== "thickness_mm" && x !== null) anyDynamic = true;
     }
     body.properties_origin = anyDynamic ? originSelect.value || "entered" : null;
+    body.properties_source = anyDynamic ? sourceInput.value.trim() || null : null;
     if (!ok) return;
     submit.disabled = true;
     try {
@@ -166,7 +182,7 @@ async function render(root, ctx) {
     { key: "mass_kg", label: "Mass m5", unit: "kg", numeric: true, render: (m) => num(m.mass_kg) },
     { key: "stiffness_n_per_m", label: "Stiffness k5", unit: "N/m", numeric: true, render: (m) => num(m.stiffness_n_per_m) },
     { key: "damping_ns_per_m", label: "Damping c5", unit: "N s/m", numeric: true, render: (m) => num(m.damping_ns_per_m) },
-    { key: "properties_origin", label: "Origin of m5, k5, c5", value: (m) => originText(m) },
+    { key: "properties_origin", label: "Origin of m5, k5, c5", value: (m) => originText(m), render: originCell },
     { key: "recordings", label: "Recordings", numeric: true, value: (m) => m.n_recordings ?? usage.get(m.id) ?? null, render: (m) => String(m.n_recordings ?? usage.get(m.id) ?? "–") },
     { key: "notes", label: "Notes", class: "cell-notes", render: (m) => h("span", { class: "muted", text: m.notes || "" }) },
     {
