@@ -117,6 +117,31 @@ def test_copied_database_serves_and_accepts_new_rows(src: str, make_url: Callabl
     c.app.state.database.dispose()
 
 
+def test_deleted_ids_stay_used_after_copy_and_back(src: str, make_url: Callable[[], str], tmp_path: Path) -> None:
+    """The newest recording and material are deleted in the source; after a copy (and a copy back to SQLite)
+    the next upload and material still get new ids, not the deleted ones (a saved link must not move)."""
+    with _client(src, tmp_path) as c:
+        recs = c.get("/api/recordings", params={"sort": "-id"}).json()["items"]
+        gone_rec = recs[0]["id"]
+        gone_mat = c.post("/api/materials", json={"name": "deleted before the copy"}).json()["id"]
+        assert c.delete(f"/api/recordings/{gone_rec}").status_code == 204
+        assert c.delete(f"/api/materials/{gone_mat}").status_code == 204
+    c.app.state.database.dispose()
+    dst = make_url()
+    transfer.copy_database(src, dst)
+    back = f"sqlite:///{tmp_path / 'back' / 'havlab.db'}"
+    transfer.copy_database(dst, back)
+    for url in (dst, back):
+        with _client(url, tmp_path) as c:
+            up = c.post("/api/recordings", files={"file": ("n.csv", csv_text(sine_samples(), 1024.0), "text/csv")},
+                        data={"name": "after copy"})
+            assert up.status_code == 201, up.text
+            assert up.json()["id"] > gone_rec, url
+            m = c.post("/api/materials", json={"name": "after copy"})
+            assert m.json()["id"] > gone_mat, url
+        c.app.state.database.dispose()
+
+
 def test_non_empty_destination_is_refused_unless_replace(src: str, make_url: Callable[[], str], tmp_path: Path) -> None:
     dst = make_url()
     with _client(dst, tmp_path) as c:  # a destination that has run the service: seed rows, one recording

@@ -186,19 +186,49 @@ def _count_rows(conn: Connection) -> dict[str, int]:
     return {t.name: int(conn.scalar(select(func.count()).select_from(t)) or 0) for t in tables()}
 
 
-def _reset_sequences(conn: Connection) -> None:
-    """PostgreSQL: move each serial/identity sequence past the copied ids (SQLite needs nothing)."""
-    if conn.dialect.name != "postgresql":
-        return
-    for t in tables():
-        pk = list(t.primary_key.columns)
-        if len(pk) != 1 or not isinstance(pk[0].type, Integer):
+def _id_tables() -> list[Any]:
+    """Tables with one integer primary key: their ids are handed out by SQLite AUTOINCREMENT / PG sequences."""
+    return [t for t in tables() if len(t.primary_key.columns) == 1
+            and isinstance(next(iter(t.primary_key.columns)).type, Integer)]
+
+
+def _id_floors(conn: Connection) -> dict[str, int]:
+    """The largest id each table has ever handed out (deleted rows included), where the database knows it:
+    SQLite's `sqlite_sequence` (AUTOINCREMENT tables), PostgreSQL's sequences. Copied so that a copy or a
+    restored backup never gives a new row the id of a deleted one (a saved link would point elsewhere)."""
+    out: dict[str, int] = {}
+    if conn.dialect.name == "sqlite":
+        if conn.scalar(text("SELECT count(*) FROM sqlite_master WHERE name = 'sqlite_sequence'")):
+            names = {t.name for t in _id_tables()}
+            out = {str(n): int(v) for n, v in conn.execute(text("SELECT name, seq FROM sqlite_sequence")) if n in names}
+        return out
+    for t in _id_tables():
+        seq = conn.scalar(text("SELECT pg_get_serial_sequence(:t, :c)"),
+                          {"t": t.name, "c": next(iter(t.primary_key.columns)).name})
+        if seq is not None:
+            last, called = conn.execute(text(f"SELECT last_value, is_called FROM {seq}")).one()
+            out[t.name] = int(last) if called else int(last) - 1
+    return out
+
+
+def _reset_sequences(conn: Connection, floors: dict[str, int]) -> None:
+    """Move each id generator past the copied ids, past `floors` (the source's high-water marks) and past its
+    own (a --replace destination keeps the ids it handed out before)."""
+    own = _id_floors(conn)
+    for t in _id_tables():
+        pk = next(iter(t.primary_key.columns))
+        top = max(int(conn.scalar(select(func.max(pk))) or 0), floors.get(t.name, 0), own.get(t.name, 0))
+        if conn.dialect.name == "sqlite":
+            # AUTOINCREMENT tables only (others never read sqlite_sequence); the row exists once ids were given
+            has_seq = top and conn.scalar(text("SELECT count(*) FROM sqlite_master WHERE name = 'sqlite_sequence'"))
+            if has_seq and conn.execute(text("UPDATE sqlite_sequence SET seq = max(seq, :v) WHERE name = :t"),
+                                        {"v": top, "t": t.name}).rowcount == 0:
+                conn.execute(text("INSERT INTO sqlite_sequence (name, seq) VALUES (:t, :v)"), {"t": t.name, "v": top})
             continue
-        seq = conn.scalar(text("SELECT pg_get_serial_sequence(:t, :c)"), {"t": t.name, "c": pk[0].name})
+        seq = conn.scalar(text("SELECT pg_get_serial_sequence(:t, :c)"), {"t": t.name, "c": pk.name})
         if seq is None:
             continue
-        top = conn.scalar(select(func.max(pk[0])))
-        conn.execute(text("SELECT setval(:s, :v, :called)"), {"s": seq, "v": top or 1, "called": top is not None})
+        conn.execute(text("SELECT setval(:s, :v, :called)"), {"s": seq, "v": top or 1, "called": top > 0})
 
 
 def _same_database(a: str, b: str) -> bool:
@@ -262,7 +292,7 @@ def copy_database(
                     if progress is not None:
                         progress(t.name, n)
                 checks.append(TableCheck(t.name, n, f"{acc:064x}"))
-            _reset_sequences(dconn)
+            _reset_sequences(dconn, _id_floors(sconn))
             for want in checks:
                 got = check_table(dconn, Base.metadata.tables[want.table])
                 if got != want:
