@@ -163,3 +163,24 @@ def test_evaluation_budget_bounds_the_cross_check() -> None:
     # with a budget the paper step still checks every sample, to the same agreement
     r = time_response(PAPER_5DOF_ISOLATOR, "step", amplitude=5.0, ivp_max_evaluations=200_000)
     assert r.solver.ivp_samples == r.time_s.size and r.solver_max_difference < 1e-8
+
+
+def test_settling_time_uses_the_exact_final_value_for_steps() -> None:
+    # the 4-DOF paper run stops at 0.35 s, before the 7 Hz arm mode has died out: the 2 % band must be taken
+    # around the true final value (0 for a force step), so a longer run gives the same settling time
+    short = time_response(PAPER_4DOF, "step", amplitude=5.0, duration_s=0.35)
+    long = time_response(PAPER_4DOF, "step", amplitude=5.0, duration_s=2.0)
+    assert abs(short.acceleration_m_per_s2[0, -1]) > 0.01  # not yet at rest when the short run ends
+    for a, b in zip(short.metrics, long.metrics, strict=True):
+        assert_allclose(a.settling_time_s, b.settling_time_s, atol=1e-6)
+    # a constant handle acceleration a_h: the chain ends up stretched, a_i = a_h (sum_{j<=i} 1/k_j) / sum 1/k
+    flex = np.cumsum(1.0 / np.array(PAPER_4DOF.stiffness_n_per_m))
+    steady = 2.0 * flex / flex[-1]
+    r = time_response(PAPER_4DOF, "step", excitation="motion", amplitude=2.0, duration_s=3.0, sample_rate_hz=5000.0)
+    assert_allclose(r.acceleration_m_per_s2[:, -1], steady, rtol=1e-6)
+    cut = time_response(PAPER_4DOF, "step", excitation="motion", amplitude=2.0, duration_s=0.3, sample_rate_hz=5000.0)
+    for i in range(PAPER_4DOF.n_dof - 1):
+        assert_allclose(cut.metrics[i].settling_time_s,
+                        settling_time(r.time_s, r.acceleration_m_per_s2[i], final=steady[i]), atol=1e-6)
+    t = np.linspace(0, 10, 100_001)
+    assert_allclose(settling_time(t, np.exp(-t), final=0.0), np.log(50.0), atol=1e-6)

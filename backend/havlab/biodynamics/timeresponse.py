@@ -69,7 +69,9 @@ class SegmentMetrics:
     """Acceleration metrics of one segment [m/s^2, s] from the state-space solution.
 
     settling_time_s: the last time the acceleration is farther than 2 % of its peak magnitude from its final
-    value (the crossing interpolated between samples; 0 when it never leaves the band).
+    value (the crossing interpolated between samples; 0 when it never leaves the band). For steps and impulses
+    the final value is the exact steady state (`steady_acceleration`), so a simulation cut before the response
+    has died out does not move the band; for other inputs it is the value at the last sample.
     final_* are the values at the last sample.
     """
 
@@ -111,12 +113,17 @@ class TimeResponse:
     metrics: tuple[SegmentMetrics, ...]
 
 
-def settling_time(t: np.ndarray, y: np.ndarray, *, fraction: float = SETTLING_FRACTION) -> float:
-    """Last time [s] at which |y - y[-1]| exceeds `fraction` x max|y| (linear crossing between samples)."""
+def settling_time(
+    t: np.ndarray, y: np.ndarray, *, fraction: float = SETTLING_FRACTION, final: float | None = None
+) -> float:
+    """Last time [s] at which |y - final| exceeds `fraction` x max|y| (linear crossing between samples).
+
+    final: the final (steady-state) value; None takes the last sample y[-1].
+    """
     t = np.asarray(t, dtype=float)
     y = np.asarray(y, dtype=float)
     band = fraction * float(np.max(np.abs(y)))
-    dev = np.abs(y - y[-1])
+    dev = np.abs(y - (y[-1] if final is None else float(final)))
     outside = np.flatnonzero(dev > band)
     if outside.size == 0:
         return 0.0
@@ -125,6 +132,22 @@ def settling_time(t: np.ndarray, y: np.ndarray, *, fraction: float = SETTLING_FR
         return float(t[k])
     d0, d1 = dev[k], dev[k + 1]
     return float(t[k] + (t[k + 1] - t[k]) * (d0 - band) / (d0 - d1))
+
+
+def steady_acceleration(params: ParameterSet, kind: str, excitation: str, amplitude: float) -> np.ndarray | None:
+    """Exact final acceleration [m/s^2] of every segment (n,) for a step or impulse, None for other inputs.
+
+    Force step or impulse, motion impulse: 0 (the chain comes to rest, or moves on at constant velocity). Motion
+    step (constant handle acceleration a_h): the chain is stretched between the fixed shoulder and the handle
+    in proportion to the static flexibilities, a_i = a_h sum_{j<=i} 1/k_j / sum_j 1/k_j.
+    """
+    if kind not in ("step", "impulse"):
+        return None
+    n = params.n_dof
+    if kind == "impulse" or excitation == "force":
+        return np.zeros(n)
+    flex = np.cumsum(1.0 / np.asarray(params.stiffness_n_per_m, dtype=float))
+    return float(amplitude) * flex / flex[-1]
 
 
 def _time_grid(duration_s: float, sample_rate_hz: float) -> np.ndarray:
@@ -318,6 +341,7 @@ def _simulate(
     diff = np.max(np.abs(acc[:, :m_ivp] - acc_ivp), axis=1)
     peaks = np.max(np.abs(acc), axis=1)
     overall_peak = float(np.max(peaks))
+    steady = steady_acceleration(params, kind, excitation, float(u[0]))
     metrics = []
     for i in range(n):
         k = int(np.argmax(np.abs(acc[i])))
@@ -327,7 +351,7 @@ def _simulate(
                 name=params.segment_names[i],
                 peak_acceleration_m_per_s2=float(peaks[i]),
                 time_of_peak_s=float(t[k]),
-                settling_time_s=settling_time(t, acc[i]),
+                settling_time_s=settling_time(t, acc[i], final=None if steady is None else steady[i]),
                 rms_acceleration_m_per_s2=float(np.sqrt(np.mean(acc[i] ** 2))),
                 final_acceleration_m_per_s2=float(acc[i, -1]),
                 final_displacement_m=float(disp[i, -1]),
