@@ -219,7 +219,8 @@ def _reset_sequences(conn: Connection, floors: dict[str, int]) -> None:
         pk = next(iter(t.primary_key.columns))
         top = max(int(conn.scalar(select(func.max(pk))) or 0), floors.get(t.name, 0), own.get(t.name, 0))
         if conn.dialect.name == "sqlite":
-            # AUTOINCREMENT tables only (others never read sqlite_sequence); the row exists once ids were given
+            if not t.dialect_options["sqlite"]["autoincrement"]:
+                continue  # only AUTOINCREMENT tables read sqlite_sequence; its row exists once ids were given
             has_seq = top and conn.scalar(text("SELECT count(*) FROM sqlite_master WHERE name = 'sqlite_sequence'"))
             if has_seq and conn.execute(text("UPDATE sqlite_sequence SET seq = max(seq, :v) WHERE name = :t"),
                                         {"v": top, "t": t.name}).rowcount == 0:
