@@ -30,9 +30,9 @@ export function withHouseLayout(layout = {}) {
   for (const key of Object.keys(out)) {
     if (/^[xy]axis\d*$/.test(key)) {
       out[key] = { gridcolor: "#e5e9ef", zerolinecolor: "#c5ccd6", linecolor: "#9aa5b1", automargin: true, ...out[key] };
-      // Log axes: full numbers at every tick ("0.03", "200"), not Plotly's bare mantissa digits ("3", "2") that
+      // Log axes: full numbers at every tick ("0.03", "200", "1,000,000"), not Plotly's bare mantissa digits ("3", "2") that
       // read as the wrong decade.
-      if (out[key].type === "log" && out[key].tickformat === undefined) out[key].tickformat = "~g";
+      if (out[key].type === "log" && out[key].tickformat === undefined) out[key].tickformat = ",.7~g";
     }
   }
   if (!out.xaxis) out.xaxis = { gridcolor: "#e5e9ef", automargin: true };
@@ -85,7 +85,7 @@ export function figureBlock(fig, opts = {}) {
     }
     const layout = withHouseLayout(own);
     clampLogAxes(data, layout);
-    fitNarrow(layout, plotDiv.clientWidth);
+    fitNarrow(layout, plotDiv.clientWidth, data);
     layout.height = opts.height || 380;
     const p = plotly().react(plotDiv, data, layout, CONFIG);
     if (opts.onRelayout && !listening) {
@@ -112,8 +112,14 @@ export function figureBlock(fig, opts = {}) {
  * ... that run into each other), and a horizontal legend sits at the bottom of the whole figure, so rotated tick
  * labels and the axis title cannot run under it.
  */
-export function fitNarrow(layout, widthPx) {
+export function fitNarrow(layout, widthPx, data = []) {
   if (!widthPx || widthPx >= 560) return layout;
+  // A heat map's colour bar lies flat above the plot instead of taking a third of a phone's width.
+  data.forEach((t, i) => {
+    if ((t.type === "heatmap" || t.type === "contour") && t.showscale !== false) {
+      data[i] = { ...t, colorbar: { ...(t.colorbar || {}), orientation: "h", thickness: 12, y: 1.02, yanchor: "bottom", x: 0.5, xanchor: "center", len: 1, title: { ...((t.colorbar || {}).title || {}), side: "top" } } };
+    }
+  });
   for (const key of Object.keys(layout)) {
     if (/^xaxis\d*$/.test(key) && layout[key].type === "log" && layout[key].dtick === undefined) layout[key] = { ...layout[key], dtick: 1 };
   }
