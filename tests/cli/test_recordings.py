@@ -146,3 +146,17 @@ def test_reader_notes_are_shown(tmp_path: Path, capsys: pytest.CaptureFixture[st
     assert code == 0
     notes = json.loads(out)["reader_notes"][str(xyz)]
     assert "channel 'x' has no unit; taken as g (--unitless-as)" in notes
+
+
+def test_rate_errors_name_the_command_line_options(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    xyz = tmp_path / "xyz.csv"
+    np.savetxt(xyz, np.column_stack([_sine(1.0), _sine(2.0)]), delimiter=",", header="x [g],y [g]", comments="",
+               fmt="%.9g")
+    code, _, err = _run(capsys, "analyze", str(xyz))
+    assert code == 2 and "no time column" in err and "--sample-rate-hz R)" in err
+    t = np.arange(400) / 1000.0
+    t[200:] += 0.0004  # one irregular step
+    jit = tmp_path / "jit.csv"
+    np.savetxt(jit, np.column_stack([t, np.sin(t)]), delimiter=",", header="time [s],a [g]", comments="", fmt="%.9g")
+    code, _, err = _run(capsys, "analyze", str(jit))
+    assert code == 2 and "line" in err and "--sample-rate-hz R or --resample" in err

@@ -84,9 +84,13 @@ def _read(path: Path, args: argparse.Namespace) -> Recording:
 
 
 def _fail(command: str, err: Exception) -> int:
-    hint = ""
-    if str(err).startswith("no acceleration channel"):
+    hint, msg = "", str(err)
+    if msg.startswith("no acceleration channel"):
         hint = "; use --sensitivity-mv-per-g N for voltage channels or --unitless-as m/s^2|g for unitless ones"
+    elif "resample=True" in msg:  # the readers name their Python arguments; say what to type here
+        hint = " (on the command line: --sample-rate-hz R or --resample)"
+    elif "sample_rate_hz" in msg:
+        hint = " (on the command line: --sample-rate-hz R)"
     print(f"havlab {command}: {err}{hint}", file=sys.stderr)
     return 2
 
