@@ -157,6 +157,6 @@ def test_rate_errors_name_the_command_line_options(tmp_path: Path, capsys: pytes
     t = np.arange(400) / 1000.0
     t[200:] += 0.0004  # one irregular step
     jit = tmp_path / "jit.csv"
-    np.savetxt(jit, np.column_stack([t, np.sin(t)]), delimiter=",", header="time [s],a [g]", comments="", fmt="%.9g")
+    np.savetxt(jit, np.column_stack([t, np.sin(t)]), delimiter=",", header="time [s],a [g]", comments="", fmt="%.6f")
     code, _, err = _run(capsys, "analyze", str(jit))
     assert code == 2 and "line" in err and "--sample-rate-hz R or --resample" in err
