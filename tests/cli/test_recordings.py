@@ -160,3 +160,16 @@ def test_rate_errors_name_the_command_line_options(tmp_path: Path, capsys: pytes
     np.savetxt(jit, np.column_stack([t, np.sin(t)]), delimiter=",", header="time [s],a [g]", comments="", fmt="%.6f")
     code, _, err = _run(capsys, "analyze", str(jit))
     assert code == 2 and "line" in err and "--sample-rate-hz R or --resample" in err
+
+
+def test_voltage_channel_with_either_sensitivity(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    v = 0.05 * _sine(1.0)  # volts
+    f = tmp_path / "volts.csv"
+    np.savetxt(f, np.column_stack([np.arange(v.size) / FS, v]), delimiter=",", header="time [s],ai0 (V)",
+               comments="", fmt="%.12g")
+    code, out, _ = _run(capsys, "analyze", str(f), "--sensitivity-mv-per-g", "100", "--json")
+    assert code == 0
+    assert_allclose(json.loads(out)["channels"][0]["rms_m_per_s2"], 0.05 / 0.1 * 9.80665, rtol=1e-6)  # V / (V/g)
+    code, out, _ = _run(capsys, "analyze", str(f), "--sensitivity-mv-per-m-per-s2", "10.2", "--json")
+    assert code == 0
+    assert_allclose(json.loads(out)["channels"][0]["rms_m_per_s2"], 50.0 / 10.2, rtol=1e-6)  # mV / (mV/(m/s^2))

@@ -25,7 +25,11 @@ UNITLESS_FACTORS = {"m/s^2": 1.0, "g": STANDARD_GRAVITY_M_PER_S2}  # --unitless-
 
 
 def _add_read_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--sensitivity-mv-per-g", type=float, metavar="N", help="sensor sensitivity for voltage channels")
+    sens = p.add_mutually_exclusive_group()
+    sens.add_argument("--sensitivity-mv-per-g", type=float, metavar="N",
+                      help="sensor sensitivity [mV/g] for voltage channels")
+    sens.add_argument("--sensitivity-mv-per-m-per-s2", type=float, metavar="N",
+                      help="sensor sensitivity [mV/(m/s^2)] for voltage channels")
     p.add_argument("--sample-rate-hz", type=float, metavar="R", help="sample rate (CSV without a time column)")
     p.add_argument("--resample", action="store_true", help="interpolate an irregular CSV time column onto a grid")
     p.add_argument("--remove-dc", action="store_true", help="subtract each acceleration channel's mean")
@@ -63,6 +67,7 @@ def _read(path: Path, args: argparse.Namespace) -> Recording:
         path,
         sample_rate_hz=args.sample_rate_hz,
         sensitivity_mv_per_g=args.sensitivity_mv_per_g,
+        sensitivity_mv_per_m_per_s2=args.sensitivity_mv_per_m_per_s2,
         remove_dc=args.remove_dc,
         resample=args.resample,
     )
