@@ -248,7 +248,7 @@ async function render(root, ctx) {
   function fillChannels() {
     const rec = recordings.find((r) => String(r.id) === String(recSelect.value));
     const chans = rec ? rec.channels || [] : [];
-    replace(rchSelect, chans.map((c, i) => h("option", { value: String(i), text: `${c.name}${c.axis ? ` (${c.axis})` : ""} [${unitLabel(c.unit)}]` })));
+    replace(rchSelect, chans.map((c, i) => h("option", { value: String(i), text: `${c.name}${c.axis ? ` (${c.axis})` : ""} ${c.unit ? `[${unitLabel(c.unit)}]` : "(no unit)"}` })));
     if (chans[Number(state.channel)]) rchSelect.value = String(state.channel);
   }
   fillChannels();

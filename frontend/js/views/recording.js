@@ -15,7 +15,7 @@ const MAX_POINTS = 4000;
 export function samplesSeries(ans) {
   const t = ans.time_s || ans.t_s || ans.times_s || ans.t || ans.x || [];
   const y = ans.values || ans.samples || ans.y || ans.value || [];
-  return { t, y, unit: ans.unit || "m/s^2", decimated: ans.mode ? ans.mode !== "raw" : Boolean(ans.n_samples_covered && ans.n_samples_covered > t.length), mode: ans.mode || null, covered: ans.n_samples_covered ?? null };
+  return { t, y, unit: ans.unit ?? (ans.channel ? ans.channel.unit : null) ?? null, decimated: ans.mode ? ans.mode !== "raw" : Boolean(ans.n_samples_covered && ans.n_samples_covered > t.length), mode: ans.mode || null, covered: ans.n_samples_covered ?? null };
 }
 
 function metaList(rec, materialsById) {
@@ -84,11 +84,23 @@ function editForm(rec, materials, onSaved, onCancel) {
 
 function channelLabel(ch, i) {
   const name = ch.name || `channel ${i}`;
-  return `${name}${ch.axis ? ` (${ch.axis})` : ""} [${unitLabel(ch.unit)}]`;
+  return `${name}${ch.axis ? ` (${ch.axis})` : ""} ${ch.unit ? `[${unitLabel(ch.unit)}]` : "(no unit)"}`;
 }
 
 /** The time plot: overview from the server, window detail on zoom. */
-function timePlot(recId, channelIndex, channel, rec) {
+/** True for an acceleration unit (m/s², g): the units ISO 5349-1 weighting applies to. */
+export function isAcceleration(unit) {
+  return /^(m\/s\^?2|m\/s²|g)$/i.test(String(unit || "").trim());
+}
+
+/** The y-axis title of a channel: "acceleration [m/s²]" for accelerations, else its name and unit ("Speed [m/s]"). */
+export function channelAxisTitle(channel, unit) {
+  const u = unitLabel(unit || "");
+  const accel = isAcceleration(unit);
+  return accel ? `acceleration [${u}]` : `${(channel && channel.name) || "signal"} [${u || "no unit"}]`;
+}
+
+function timePlot(recId, channelIndex, channel, rec, onWindow = () => {}) {
   const status = h("span", { class: "muted plot-status", "aria-live": "polite" });
   const unit = channel ? channel.unit : "m/s^2";
   let requestNo = 0;
@@ -98,9 +110,13 @@ function timePlot(recId, channelIndex, channel, rec) {
     height: 340,
     note: status,
     onRelayout: debounce((ev) => {
-      if (ev["xaxis.autorange"] || ev.autosize) load(null, null);
+      if (ev["xaxis.autorange"]) {
+        onWindow(null, null);
+        load(null, null);
+      } else if (ev.autosize) load(null, null);
       else if (ev["xaxis.range[0]"] !== undefined || ev["xaxis.range"]) {
         const range = ev["xaxis.range"] || [ev["xaxis.range[0]"], ev["xaxis.range[1]"]];
+        onWindow(Number(range[0]), Number(range[1]));
         load(Number(range[0]), Number(range[1]));
       }
     }, 120),
@@ -118,7 +134,7 @@ function timePlot(recId, channelIndex, channel, rec) {
       const ans = await api.get(`/api/recordings/${recId}/samples`, query);
       if (my !== requestNo) return;
       const s = samplesSeries(ans);
-      const fig = lineFigure([{ x: s.t, y: s.y, name: channel ? channel.name : "signal" }], { xTitle: "time [s]", yTitle: `acceleration [${unitLabel(s.unit || unit)}]` });
+      const fig = lineFigure([{ x: s.t, y: s.y, name: channel ? channel.name : "signal" }], { xTitle: "time [s]", yTitle: channelAxisTitle(channel, s.unit !== null ? s.unit : unit) });
       fig.layout.showlegend = false;
       if (start !== null) fig.layout.xaxis.range = [start, end];
       fig.layout.uirevision = "keep";
@@ -144,7 +160,7 @@ const SPECTRUM_KINDS = [
   { value: "psd", label: "PSD" },
 ];
 
-function spectrumSection(recId, ctx) {
+function spectrumSection(recId, ctx, channels = []) {
   let kind = ctx.params.kind || "third-octave";
   let weighting = ctx.params.w || "wh";
   const slot = h("div", {}, loading("Computing the spectrum…"));
@@ -162,12 +178,17 @@ function spectrumSection(recId, ctx) {
   let block = null;
   async function load() {
     const channel = ctx.params.ch || 0;
+    const ch = channels[Number(channel)];
+    // Wh weighting is defined for acceleration only: another channel (an angle, a speed) is shown unweighted, and
+    // the page says so instead of failing.
+    const unweightedOnly = weighting === "wh" && ch && !isAcceleration(ch.unit);
+    const w = unweightedOnly ? "none" : weighting;
     replace(slot, loading("Computing the spectrum…"));
     try {
-      const fig = await api.get(`/api/recordings/${recId}/spectrum`, { kind, weighting, channel, format: "plotly" });
+      const fig = await api.get(`/api/recordings/${recId}/spectrum`, { kind, weighting: w, channel, format: "plotly" });
       if (block) block.purge();
-      block = figureBlock(fig, { title: `${SPECTRUM_KINDS.find((k) => k.value === kind).label} spectrum, ${weighting === "wh" ? "Wh-weighted" : "unweighted"}`, filename: `recording-${recId}-${kind}-${weighting}`, height: 360 });
-      replace(slot, block);
+      block = figureBlock(fig, { title: `${SPECTRUM_KINDS.find((k) => k.value === kind).label} spectrum, ${w === "wh" ? "Wh-weighted" : "unweighted"}`, filename: `recording-${recId}-${kind}-${w}`, height: 360 });
+      replace(slot, unweightedOnly ? note("info", `Wh weighting applies to acceleration only; “${ch.name}” is ${ch.unit ? `in ${unitLabel(ch.unit)}` : "without a unit"}, so its spectrum is shown unweighted.`) : null, block);
     } catch (err) {
       replace(slot, errorBox(err, "The spectrum could not be computed"));
     }
@@ -326,7 +347,7 @@ async function render(root, ctx) {
   if (synthetic) head.appendChild(note("info", "This recording was generated from the hand-arm models (synthetic example set), not measured."));
 
   const metrics = metricsSection(rec.id, ctx);
-  const spectrum = spectrumSection(rec.id, ctx);
+  const spectrum = spectrumSection(rec.id, ctx, rec.channels || []);
   const timeSlot = h("div");
   const channelBar = h("div", { class: "toolbar" }, field("Channel", chSelect));
   const editBtn = h("button", { type: "button", class: "btn btn-small", id: "edit-recording", text: "Edit details" });
@@ -356,12 +377,18 @@ async function render(root, ctx) {
   function drawTime() {
     if (tp) tp.purge();
     const idx = Number(ctx.params.ch || 0);
-    tp = timePlot(rec.id, idx, channels[idx], rec);
+    // The zoom window is part of the link (t0, t1 in s), so a shared link opens on the same detail.
+    tp = timePlot(rec.id, idx, channels[idx], rec, (t0, t1) => ctx.setParams(t0 === null ? { t0: null, t1: null } : { t0: num(t0, 6).replace(/,/g, ""), t1: num(t1, 6).replace(/,/g, "") }));
     replace(timeSlot, tp);
-    requestAnimationFrame(() => tp.load(null, null));
+    const t0 = parseNumber(ctx.params.t0 || "");
+    const t1 = parseNumber(ctx.params.t1 || "");
+    const windowed = Number.isFinite(t0) && Number.isFinite(t1) && t1 > t0;
+    requestAnimationFrame(() => (windowed ? tp.load(t0, t1) : tp.load(null, null)));
   }
   chSelect.addEventListener("change", () => {
-    ctx.setParams({ ch: chSelect.value });
+    ctx.setParams({ ch: chSelect.value, t0: null, t1: null });
+    ctx.params.t0 = null;
+    ctx.params.t1 = null;
     ctx.params.ch = chSelect.value;
     drawTime();
     spectrum.load();
