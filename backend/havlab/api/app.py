@@ -16,7 +16,7 @@ from fastapi.staticfiles import StaticFiles
 from starlette.routing import Match, Mount
 
 from havlab import __version__
-from havlab.api.deps import require_token
+from havlab.api.deps import reject_nul_query, require_token
 from havlab.api.errors import error_body, install_error_handlers
 from havlab.api.routes import API_PREFIX, OPEN_ROUTERS, ROUTERS
 from havlab.api.schemas.common import add_common_error_responses
@@ -68,9 +68,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     install_error_handlers(app)
 
     for router in OPEN_ROUTERS:
-        app.include_router(router, prefix=API_PREFIX)
+        app.include_router(router, prefix=API_PREFIX, dependencies=[Depends(reject_nul_query)])
     for router in ROUTERS:
-        app.include_router(router, prefix=API_PREFIX, dependencies=[Depends(require_token)])
+        app.include_router(router, prefix=API_PREFIX, dependencies=[Depends(require_token), Depends(reject_nul_query)])
 
     default_openapi = app.openapi
     app.openapi = lambda: add_common_error_responses(default_openapi(), API_PREFIX)  # type: ignore[method-assign]

@@ -12,10 +12,10 @@ from typing import Annotated
 from fastapi import Depends, Path, Request
 from sqlalchemy.orm import Session
 
-from havlab.api.schemas.common import MAX_ID
+from havlab.api.schemas.common import MAX_ID, NUL_MESSAGE
 from havlab.api.security import bearer_token, token_matches
 from havlab.config import Settings
-from havlab.services.errors import UnauthorizedError
+from havlab.services.errors import InvalidInputError, UnauthorizedError
 from havlab.store.db import Database
 from havlab.store.tables import Material, ParameterSetRow, RecordingRow
 
@@ -82,6 +82,13 @@ RecordingDep = Annotated[RecordingRow, Depends(get_recording)]
 MaterialDep = Annotated[Material, Depends(get_material)]
 #: Path parameter `parameter_set_id`; 404 when absent.
 ParameterSetDep = Annotated[ParameterSetRow, Depends(get_parameter_set)]
+
+
+def reject_nul_query(request: Request) -> None:
+    """422 for a NUL character in any query parameter (PostgreSQL text cannot hold it: `q=a%00` was a 500)."""
+    for name, value in request.query_params.multi_items():
+        if "\x00" in name or "\x00" in value:
+            raise InvalidInputError(f"{name.replace(chr(0), '?')}: {NUL_MESSAGE}", loc=["query", name])
 
 
 def require_token(request: Request) -> None:

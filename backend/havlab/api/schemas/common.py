@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any, Generic, TypeVar
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 T = TypeVar("T")
 
@@ -43,10 +43,39 @@ class HealthPublic(BaseModel):
     schema_revision: str | None
 
 
-class BodyModel(BaseModel):
+NUL_MESSAGE = "text may not contain NUL (0x00) characters"
+
+
+def reject_nul(value: Any) -> Any:
+    """`value` unchanged; ValueError when any text in it (nested lists/dicts too) holds a NUL character.
+
+    PostgreSQL text columns cannot store NUL: a name holding U+0000 was a 500 there (and fine on SQLite)."""
+    if isinstance(value, str):
+        if "\x00" in value:
+            raise ValueError(NUL_MESSAGE)
+    elif isinstance(value, list | tuple):
+        for item in value:
+            reject_nul(item)
+    elif isinstance(value, dict):
+        for key, item in value.items():
+            reject_nul(key)
+            reject_nul(item)
+    return value
+
+
+class TextSafeModel(BaseModel):
+    """Base of every request model (JSON bodies and form fields): no NUL characters in any text (422)."""
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_nul(cls, value: Any) -> Any:
+        return reject_nul(value)
+
+
+class BodyModel(TextSafeModel):
     """Base of JSON request bodies: numbers must be JSON numbers (no `true` -> 1.0, no "2" -> 2.0) and finite
     (Python's json module reads the non-JSON `NaN`/`Infinity`; `Infinity` mm was stored and read back as null:
-    found by tests/reliability)."""
+    found by tests/reliability); no NUL characters in text (TextSafeModel)."""
 
     model_config = ConfigDict(strict=True, allow_inf_nan=False)
 

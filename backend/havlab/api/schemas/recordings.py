@@ -7,7 +7,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, StringConstraints, model_validator
 
-from havlab.api.schemas.common import MAX_ID, OrmModel
+from havlab.api.schemas.common import MAX_ID, OrmModel, TextSafeModel
 
 Text300 = Annotated[str, StringConstraints(strip_whitespace=True, max_length=300)]
 Name = Annotated[str, StringConstraints(strip_whitespace=True, min_length=1, max_length=300)]
@@ -16,7 +16,7 @@ Axis = Literal["x", "y", "z"]
 MAX_POINTS = 20_000
 
 
-class RecordingUploadForm(BaseModel):
+class RecordingUploadForm(TextSafeModel):
     """Metadata form fields sent with the `file` part of POST /api/recordings (all optional)."""
 
     model_config = ConfigDict(extra="forbid")
@@ -46,7 +46,7 @@ class RecordingUploadForm(BaseModel):
         return self
 
 
-class RecordingUpdate(BaseModel):
+class RecordingUpdate(TextSafeModel):
     """PATCH body: only the fields sent change; `material_id: null` = bare handle."""
 
     model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)  # as BodyModel
