@@ -52,3 +52,26 @@ def test_nul_in_query_parameters_is_422(client: TestClient, upload_csv: Callable
     _nul_422(client.get(f"/api/recordings/{rid}/samples", params={"channel": "x\x00"}), ["query", "channel"])
     _nul_422(client.get("/api/health", params={"x": "\x00"}), ["query", "x"])
     assert client.get("/api/recordings", params={"q": "ri"}).json()["total"] == 1  # ordinary searches unchanged
+
+
+def test_nul_in_file_strings_is_dropped(client: TestClient, tmp_path: Any) -> None:
+    """A TDMS file whose channel name, unit and properties hold NUL is stored with those characters removed."""
+    import numpy as np
+    from nptdms import ChannelObject, GroupObject, RootObject, TdmsWriter
+
+    path = tmp_path / "nul.tdms"
+    x = np.sin(np.arange(4096) / 10.0)
+    with TdmsWriter(path) as w:
+        w.write_segment([RootObject(properties={"note": "a\x00b"}), GroupObject("g\x00"),
+                         ChannelObject("g\x00", "acc\x00x", x, properties={"wf_increment": 1 / 2048.0,
+                                                                         "serial\x00": "12\x0034"})])
+    r = client.post("/api/recordings", files={"file": ("nul.tdms", path.read_bytes())})
+    assert r.status_code == 201, r.text
+    rec = r.json()
+    text = r.text
+    assert "\\u0000" not in text
+    assert rec["file_metadata"]["file.note"] == "ab"
+    [ch] = rec["channels"]
+    assert "acc" in ch["name"] and "\x00" not in ch["name"]
+    assert ch["properties"]["serial"] == "1234"
+    assert client.get(f"/api/recordings/{rec['id']}/samples", params={"channel": ch["name"]}).status_code == 200

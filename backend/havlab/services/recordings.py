@@ -38,6 +38,16 @@ METADATA_FIELDS = ("name", "material_id", "vehicle_or_tool", "speed_kmh", "surfa
 MAX_NAME = 300
 
 
+def _text(value: object) -> str:
+    """`str(value)` without NUL characters: a file's channel names, units and properties may hold them (TDMS
+    strings are length-prefixed), and PostgreSQL text cannot store them (a 500 there, found by audit)."""
+    return str(value).replace("\x00", "")
+
+
+def _text_dict(props: dict[object, object]) -> dict[str, str]:
+    return {_text(k): _text(v) for k, v in props.items()}
+
+
 def get_recording(session: Session, recording_id: int, *, loc: Sequence[str | int] = ("path", "recording_id")
                   ) -> RecordingRow:
     """The recording `recording_id` (with channels); NotFoundError otherwise, at `loc` (the path parameter,
@@ -123,7 +133,7 @@ def create_recording(
             surface=meta.get("surface") or "",
             operator=meta.get("operator") or "",
             notes=meta.get("notes") or "",
-            file_metadata={str(k): str(v) for k, v in rec.metadata.items()},
+            file_metadata=_text_dict(rec.metadata),
             is_synthetic=bool(meta.get("is_synthetic", False)),
         )
         session.add(row)
@@ -131,12 +141,14 @@ def create_recording(
         for i, ch in enumerate(rec.channels):
             x = np.asarray(ch.samples)
             lo, hi = float(np.fmin.reduce(x)), float(np.fmax.reduce(x))  # NaN-ignoring, no copy of the samples
+            unit = _text(ch.unit)
             session.add(ChannelRow(
-                recording_id=row.id, index=i, name=ch.name[:MAX_NAME], unit=ch.unit, axis=ch.axis or meta.get("axis"),
-                sensitivity_mv_per_m_per_s2=sensitivity if ch.unit == ACCELERATION_UNIT else None,
+                recording_id=row.id, index=i, name=_text(ch.name)[:MAX_NAME], unit=unit,
+                axis=_text(ch.axis) if ch.axis else meta.get("axis"),
+                sensitivity_mv_per_m_per_s2=sensitivity if unit == ACCELERATION_UNIT else None,
                 min_value=lo if math.isfinite(lo) else None,
                 max_value=hi if math.isfinite(hi) else None,
-                properties={str(k): str(v) for k, v in ch.properties.items()},
+                properties=_text_dict(ch.properties),
             ))
         session.flush()
         for i, ch in enumerate(rec.channels):
