@@ -51,7 +51,14 @@ async def _service_error(_request: Request, exc: Exception) -> JSONResponse:
 async def _validation_error(_request: Request, exc: Exception) -> JSONResponse:
     assert isinstance(exc, RequestValidationError)
     errors = [{"loc": _clean(list(e.get("loc", []))), "msg": str(e.get("msg", ""))} for e in exc.errors()]
-    detail = "; ".join(f"{_loc_text(e['loc'])}: {e['msg']}" for e in errors) or "invalid request"
+    texts = []
+    for raw, e in zip(exc.errors(), errors, strict=True):
+        if raw.get("type") == "json_invalid":  # loc ["body", <character offset>]: say so, not "8: JSON decode error"
+            where = e["loc"][-1] if len(e["loc"]) > 1 else "?"
+            texts.append(f"the request body is not valid JSON ({e['msg']} at character {where})")
+        else:
+            texts.append(f"{_loc_text(e['loc'])}: {e['msg']}")
+    detail = "; ".join(texts) or "invalid request"
     return JSONResponse(error_body(detail, errors), status_code=422)
 
 
