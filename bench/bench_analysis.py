@@ -85,7 +85,8 @@ def run_reference(x: np.ndarray, fs: float) -> dict:
     n_win = round(fs)
     rms = np.sqrt(np.mean(x**2, axis=1))
     peak = np.abs(x).max(axis=1)
-    zi = signal.sosfilt_zi(sos)[:, None, :] * x[:, 0][None, :, None]
+    offset = x[:, : round(10.0 * fs)].mean(axis=1)  # DC offset of the first 10 s, as havlab.signals.weighting
+    zi = signal.sosfilt_zi(sos)[:, None, :] * offset[None, :, None]
     y, _ = signal.sosfilt(sos, x, axis=1, zi=zi)
     w_rms = np.sqrt(np.mean(y**2, axis=1))
     w_peak = np.abs(y).max(axis=1)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
@@ -78,7 +80,7 @@ def test_chunked_filter_equals_whole_array() -> None:
     rng = np.random.default_rng(3)
     x = rng.normal(size=(3, 50_000)) + 9.81
     whole = wh_filter(x, fs=10000.0)
-    f = WhFilter(fs=10000.0)
+    f = WhFilter(fs=10000.0, initial=x.mean(axis=-1))  # the whole 5 s: what wh_filter takes as the DC offset
     parts = [f.process(x[:, a:b]) for a, b in ((0, 1), (1, 17_001), (17_001, 17_001), (17_001, 50_000))]
     assert_allclose(np.concatenate(parts, axis=-1), whole, rtol=0, atol=1e-12)
 
@@ -86,3 +88,29 @@ def test_chunked_filter_equals_whole_array() -> None:
 def test_dc_offset_does_not_ring() -> None:
     y = wh_filter(np.full(20_000, 9.80665), fs=10000.0)
     assert np.abs(y).max() < 1e-8
+
+
+def test_start_offset_is_the_dc_not_the_first_sample() -> None:
+    # gravity plus an 80 Hz sine that starts at its crest: starting the filter at the first sample (12.8 m/s^2)
+    # would feed the 6.3 Hz high-pass a 3 m/s^2 step; with the DC offset (9.8) as start the weighted RMS over the
+    # whole record, start included, is the Table A.2 factor times the RMS
+    fs = 10000.0
+    f = 10**1.9  # exact base-10 centre of the 80 Hz band (Table A.2: 0.202)
+    t = np.arange(round(2 * fs)) / fs
+    x = 9.80665 + 3.0 * np.cos(2 * np.pi * f * t)
+    assert_allclose(rms(wh_filter(x, fs=fs)), 0.202 * 3.0 / np.sqrt(2), rtol=5e-3)
+    first_sample = WhFilter(fs=fs, initial=x[0]).process(x)
+    assert rms(first_sample) > 1.05 * rms(wh_filter(x, fs=fs))  # what the old start did
+
+
+def test_real_record_matches_frequency_domain_weighting(real_data: Path) -> None:
+    # independent reference: exact Wh applied in the frequency domain to the whole (mean-removed) record
+    from havlab.io import read_recording
+
+    rec = read_recording(real_data / "tdms/nitdms__cooling_tower_pump.tdms")
+    fs = rec.sample_rate_hz
+    for c in rec.channels:  # MIH, MIA, MIV: 5 kHz, 2 s
+        x = c.samples - c.samples.mean()
+        f = np.fft.rfftfreq(x.size, 1 / fs)
+        ref = rms(np.fft.irfft(np.fft.rfft(x) * wh_response(f), n=x.size))
+        assert_allclose(rms(wh_filter(c.samples, fs=fs)), ref, rtol=0.02, err_msg=c.name)

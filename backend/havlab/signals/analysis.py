@@ -26,7 +26,7 @@ from havlab.signals.spectra import (
     third_octave_bands,
     third_octave_rms,
 )
-from havlab.signals.weighting import WeightingError, WhFilter
+from havlab.signals.weighting import WeightingError, WhFilter, dc_estimate_samples, wh_sos
 
 ACCELERATION_UNIT = "m/s^2"
 DEFAULT_CHUNK_SAMPLES = 1 << 18  # samples per channel and chunk (2 MB of float64)
@@ -129,20 +129,23 @@ def analyse_chunks(
     if n_ch == 0:
         raise ValueError("the recording has no acceleration channel to analyse")
     try:
-        wh: WhFilter | None = WhFilter(fs=fs)
-        note = None
+        wh_sos(fs=fs)  # refuses sample rates below 5 kHz
+        wh_sos_ok, note = True, None
     except WeightingError as err:
-        wh, note = None, str(err)
+        wh_sos_ok, note = False, str(err)
+    wh: WhFilter | None = None
     nper = nperseg or default_nperseg(fs=fs, n_samples=n_samples)
     batch = max(1, _WELCH_BATCH_ELEMENTS // (nper * n_ch))
     welch = WelchAccumulator(n_ch, fs=fs, nperseg=nper, batch_segments=batch)
     stats = SignalStats(n_ch, fs=fs, window_s=mtvv_window_s)
-    wstats = SignalStats(n_ch, fs=fs, window_s=mtvv_window_s) if wh else None
-    for chunk in chunks:
-        x = np.asarray(chunk, dtype=float).reshape(n_ch, -1)
+    wstats = SignalStats(n_ch, fs=fs, window_s=mtvv_window_s) if wh_sos_ok else None
+    n_dc = dc_estimate_samples(fs)
+    for x in _head_then_rest(chunks, n_ch, n_dc):
         stats.update(x)
         welch.update(x)
-        if wh is not None and wstats is not None:
+        if wstats is not None:
+            if wh is None:  # the first block holds the first n_dc samples (or all): the Wh start offset
+                wh = WhFilter(fs=fs, initial=x[:, :n_dc].mean(axis=1))
             wstats.update(wh.process(x))
     st = stats.result()
     wst = wstats.result() if wstats is not None else None
@@ -196,6 +199,25 @@ def analyse_chunks(
         a_hv_m_per_s2=a_hv,
         exposure=exposure,
     )
+
+
+def _head_then_rest(chunks: Iterable[np.ndarray], n_ch: int, n_head: int) -> Iterator[np.ndarray]:
+    """The chunks as (n_ch, m) float arrays, the first ones joined until the first block has >= n_head samples
+    (or the stream ends), so that the Wh start offset does not depend on how the stream was cut."""
+    head: list[np.ndarray] = []
+    got = 0
+    for chunk in chunks:
+        x = np.asarray(chunk, dtype=float).reshape(n_ch, -1)
+        if got >= n_head:
+            yield x
+            continue
+        head.append(x)
+        got += x.shape[1]
+        if got >= n_head:
+            yield np.concatenate(head, axis=1) if len(head) > 1 else head[0]
+            head = []
+    if head:
+        yield np.concatenate(head, axis=1)
 
 
 def iter_chunks(samples: Sequence[np.ndarray], chunk_samples: int = DEFAULT_CHUNK_SAMPLES) -> Iterator[np.ndarray]:

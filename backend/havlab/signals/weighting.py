@@ -45,6 +45,11 @@ WH_BAND_UPPER_EDGE_HZ = 10**3.1 * 10**0.05
 WH_MIN_SAMPLE_RATE_HZ = 5000.0
 # ISO 8041-1 tolerance on the weighting inside the nominal band, in dB (+12 % / -11 %).
 WH_TOLERANCE_DB = 1.0
+# The filter starts in the steady state of the signal's DC offset (gravity, sensor bias), estimated as the mean of
+# the first WH_DC_ESTIMATE_S seconds (the whole signal when shorter): equivalent to removing that offset and
+# starting from rest. Starting from the first *sample* instead feeds the 6.3 Hz high-pass a step of
+# (x[0] - offset), one vibration sample, whose ringing inflated a real 2 s NI record's a_hw by up to 73 %.
+WH_DC_ESTIMATE_S = 10.0
 
 
 class WeightingError(ValueError):
@@ -107,21 +112,27 @@ def wh_sos(*, fs: float) -> np.ndarray:
     return _wh_sos_cached(fs).copy()
 
 
-def wh_filter_state(sos: np.ndarray, first_samples: np.ndarray) -> np.ndarray:
-    """Initial `sosfilt` state (n_sections, ..., 2) for a signal starting at `first_samples` [m/s^2].
+def wh_filter_state(sos: np.ndarray, offset: np.ndarray) -> np.ndarray:
+    """Initial `sosfilt` state (n_sections, ..., 2): the steady state of a constant input `offset` [m/s^2].
 
-    The filter starts in the steady state of a constant input equal to the first sample, so a DC offset (gravity,
-    sensor bias) does not ring through the 6.3 Hz high-pass at the start; Wh has zero DC gain.
+    With `offset` the signal's DC offset (gravity, sensor bias) that offset does not ring through the 6.3 Hz
+    high-pass at the start; Wh has zero DC gain.
     """
     zi = signal.sosfilt_zi(sos)  # (n_sections, 2) for a unit step
-    first = np.asarray(first_samples, dtype=float)
+    first = np.asarray(offset, dtype=float)
     return zi.reshape((zi.shape[0], *([1] * first.ndim), 2)) * first[..., None]
+
+
+def dc_estimate_samples(fs: float) -> int:
+    """Number of leading samples whose mean is taken as the DC offset: WH_DC_ESTIMATE_S x fs (at least 1)."""
+    return max(1, round(WH_DC_ESTIMATE_S * float(fs)))
 
 
 def wh_filter(accel: np.ndarray, *, fs: float) -> np.ndarray:
     """Wh-weighted acceleration [m/s^2] of `accel` [m/s^2] (time on the last axis), ISO 5349-1 Annex A.
 
-    For signals that do not fit in memory use `WhFilter`, which carries the filter state from chunk to chunk.
+    The filter starts from the DC offset of the first WH_DC_ESTIMATE_S seconds (see there). For signals that do
+    not fit in memory use `WhFilter`, which carries the filter state from chunk to chunk.
     """
     return WhFilter(fs=fs).process(accel)
 
@@ -129,11 +140,16 @@ def wh_filter(accel: np.ndarray, *, fs: float) -> np.ndarray:
 class WhFilter:
     """Streaming Wh weighting: `process(chunk)` filters consecutive chunks (time on the last axis).
 
-    Chunked output equals `wh_filter` on the whole array (the `sosfilt` state is carried between calls).
+    initial: the DC offset [m/s^2] (per channel) the filter starts from; None takes the mean of the first
+    `dc_estimate_samples(fs)` samples of the first chunk. Chunked output equals `wh_filter` on the whole array
+    (the `sosfilt` state is carried between calls) when both start from the same offset, e.g. when the first
+    chunk holds at least WH_DC_ESTIMATE_S seconds (`analyse_chunks` arranges that).
     """
 
-    def __init__(self, *, fs: float) -> None:
+    def __init__(self, *, fs: float, initial: np.ndarray | float | None = None) -> None:
         self.sos = wh_sos(fs=fs)
+        self._n_dc = dc_estimate_samples(fs)
+        self._initial = None if initial is None else np.asarray(initial, dtype=float)
         self._zi: np.ndarray | None = None
 
     def process(self, chunk: np.ndarray) -> np.ndarray:
@@ -142,6 +158,7 @@ class WhFilter:
         if x.shape[-1] == 0:
             return x.copy()
         if self._zi is None:
-            self._zi = wh_filter_state(self.sos, x[..., 0])
+            offset = x[..., : self._n_dc].mean(axis=-1) if self._initial is None else self._initial
+            self._zi = wh_filter_state(self.sos, np.broadcast_to(offset, x.shape[:-1]))
         y, self._zi = signal.sosfilt(self.sos, x, axis=-1, zi=self._zi)
         return y
