@@ -42,7 +42,7 @@ function uploadPanel(materials, onUploaded) {
   const axisSelect = select([{ value: "", label: "from the file" }, "x", "y", "z"], "", { name: "axis" });
   fields.axis = field("Axis", axisSelect);
   const rateInput = h("input", { type: "text", inputmode: "decimal", name: "sample_rate_hz", placeholder: "from the file" });
-  fields.sample_rate_hz = field("Sample rate", rateInput, { unit: "Hz", hint: "for files without a time column; overrides an irregular one" });
+  fields.sample_rate_hz = field("Sample rate", rateInput, { unit: "Hz", hint: "for files without a time column, or to override one (with Resample: the new rate)" });
   const toolInput = h("input", { type: "text", name: "vehicle_or_tool", maxlength: "300", placeholder: "e.g. city bike" });
   fields.vehicle_or_tool = field("Vehicle or tool", toolInput);
   const speedInput = h("input", { type: "text", inputmode: "decimal", name: "speed_kmh" });
@@ -187,7 +187,7 @@ function uploadPanel(materials, onUploaded) {
           form.requestSubmit();
         });
         box.appendChild(h("div", { class: "irregular-help" },
-          h("p", { text: "The time column of this file is irregular (typical of phone and IMU apps). Either resample it onto a uniform grid at its median step (tick “Resample an irregular time column”), or type the true sample rate in “Sample rate” to ignore the time column." }),
+          h("p", { text: "The time column of this file is irregular (typical of phone and IMU apps). Either resample it onto a uniform grid at its mean rate (tick “Resample an irregular time column”; a rate typed in “Sample rate” is then the rate to resample at), or type the true sample rate alone to ignore the time column." }),
           again));
         fields.resample.classList.add("field-attention");
       }
