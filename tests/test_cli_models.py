@@ -80,3 +80,10 @@ def test_bad_params_file_names_field_and_index(capsys: pytest.CaptureFixture[str
     assert "line 1" in capsys.readouterr().err
     assert main(["simulate", "--input", "sine"]) == 2
     assert "frequency_hz" in capsys.readouterr().err
+
+
+def test_bad_frequency_grid_is_named(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["frequency-response", "--n-frequencies", "0"]) == 2
+    assert "number of frequencies" in capsys.readouterr().err
+    assert main(["frequency-response", "--start-hz", "10", "--stop-hz", "5"]) == 2
+    assert "start_hz" in capsys.readouterr().err

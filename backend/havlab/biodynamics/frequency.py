@@ -37,7 +37,7 @@ def frequency_grid(
     if not (np.isfinite(start_hz) and np.isfinite(stop_hz)) or start_hz <= 0 or stop_hz < start_hz:
         raise ValueError(f"need 0 < start_hz <= stop_hz, got {start_hz}, {stop_hz}")
     if n < 1:
-        raise ValueError(f"n must be >= 1, got {n}")
+        raise ValueError(f"the number of frequencies n must be >= 1, got {n}")
     return np.geomspace(start_hz, stop_hz, int(n))
 
 
