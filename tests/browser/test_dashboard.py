@@ -312,7 +312,7 @@ def test_delete_a_recording_from_its_page(page: Any, api_call: Any) -> None:
     _no_problems(page)
 
 
-@pytest.mark.parametrize("view", ["recordings", "models", "compare", "materials"])
+@pytest.mark.parametrize("view", ["recordings", "models", "compare", "isolators", "materials"])
 def test_every_view_without_console_errors(page: Any, view: str, screenshot: Any) -> None:
     page.goto(f"/#/{view}")
     page.wait_for_load_state("networkidle")
