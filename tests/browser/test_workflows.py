@@ -203,3 +203,21 @@ def test_material_source_in_words(page: Any, api_call: Any) -> None:
     expect(paper.locator(".badge-paper")).to_have_text("paper")
     assert paper.text_content().count("paper") == 2  # the badge and the source, no third "from the paper"
     assert page.problems == [], page.problems
+
+
+def test_fit_says_what_storing_replaces(page: Any, api_call: Any) -> None:
+    """Before a fit is stored on a material, the form names the material and the k5, c5 and origin it replaces."""
+    ex = _synthetic(api_call)
+    material = api_call("GET", f"/api/materials/{ex['paper']['material_id']}")
+    page.goto(f"/#/isolators?f_bare={ex['bare']['id']}&f_iso={ex['paper']['id']}")
+    expect = _expect()
+    hint = page.locator("#fit-store-hint")
+    expect(hint).to_contain_text(f"will replace k5 {material['stiffness_n_per_m']:,.4g}".replace("e+", "e"))
+    expect(hint).to_contain_text(f"of “{material['name']}” (now: {material['properties_source']})")
+    page.uncheck("#fit-store")
+    expect(hint).to_have_text("Nothing is stored: the fit is only shown.")
+    page.check("#fit-store")
+    page.select_option("#fit-isolator", str(ex["bare"]["id"]))
+    page.select_option("#fit-bare", str(ex["other"]["id"]))
+    expect(hint).to_contain_text("has no material")
+    assert page.problems == [], page.problems

@@ -125,6 +125,17 @@ function fitPanel(ctx, recordings, materials, byId, onStored) {
   drawChannel();
   const matSel = select([{ value: "", label: "the isolator ride's material" }, ...materials.map((m) => ({ value: m.id, label: m.name }))], ctx.params.f_mat || "", { id: "fit-material" });
   const storeBox = h("input", { type: "checkbox", id: "fit-store", checked: ctx.params.f_store !== "0" });
+  // Storing replaces the material's k5 and c5 (and their origin): name the material and what it now holds.
+  const storeHint = h("p", { class: "hint store-hint", id: "fit-store-hint", "aria-live": "polite" });
+  const drawStoreHint = () => {
+    const iso = recordings.find((r) => String(r.id) === isoSel.value);
+    const target = materials.find((m) => String(m.id) === (matSel.value || String((iso && iso.material_id) || "")));
+    if (!storeBox.checked) storeHint.textContent = "Nothing is stored: the fit is only shown.";
+    else if (!target) storeHint.textContent = "The ride with the isolator has no material: pick one in “Store on material”, or untick storing.";
+    else if (target.stiffness_n_per_m === null || target.stiffness_n_per_m === undefined) storeHint.textContent = `The fit will be stored on “${target.name}”, which has no stiffness and damping yet.`;
+    else storeHint.textContent = `The fit will replace k5 ${fmt(target.stiffness_n_per_m, "N/m")} and c5 ${fmt(target.damping_ns_per_m, "N s/m")} of “${target.name}” (now: ${target.properties_source || target.properties_origin || "origin unknown"}).`;
+  };
+  for (const el of [isoSel, matSel, storeBox]) el.addEventListener("change", drawStoreHint);
   const bandMin = numberInput("fit-band-min", ctx.params.f_lo || 6.3);
   const bandMax = numberInput("fit-band-max", ctx.params.f_hi || 1250);
   const btn = h("button", { type: "submit", class: "btn btn-primary", id: "run-fit", text: "Fit isolator" });
@@ -134,7 +145,8 @@ function fitPanel(ctx, recordings, materials, byId, onStored) {
     h("div", { class: "form-grid" }, field("Bare-handle ride", bareSel), field("Ride with the isolator", isoSel), chSlot,
       field("Lowest band", bandMin, { unit: "Hz" }), field("Highest band", bandMax, { unit: "Hz" }), field("Store on material", matSel)),
     h("label", { for: "fit-store", class: "radio" }, storeBox, " store the fitted stiffness and damping on the material"),
-    msg, h("div", { class: "form-actions" }, btn));
+    storeHint, msg, h("div", { class: "form-actions" }, btn));
+  drawStoreHint();
   append(panel, h("h2", { id: "fit-title", text: "2 · Identify an isolator from two rides" }),
     h("p", { class: "muted", text: "The measured band ratio (isolator ride over bare ride) is fitted with the 5-DOF handle → fingers transmissibility over the third-octave bands with enough signal; uncertainties from the Jacobian of the least-squares fit." }),
     form, out);
@@ -176,7 +188,12 @@ function fitPanel(ctx, recordings, materials, byId, onStored) {
           { key: "model", label: "Model ratio", unit: "1", numeric: true, render: (r) => num(r.model, 4) },
           { key: "used", label: "Used", value: (r) => (r.used ? "yes" : "no (too little signal)") },
         ], ans.bands, { id: "fit-bands", filename: "havlab-isolator-fit-bands", caption: `${used.length} of ${ans.bands.length} bands used` }));
-      if (ans.stored) onStored();
+      if (ans.stored) {
+        const target = materials.find((m) => ans.material && m.id === ans.material.id);
+        if (target) Object.assign(target, { stiffness_n_per_m: ans.stiffness_n_per_m, damping_ns_per_m: ans.damping_ns_per_m, properties_origin: "fitted", properties_source: ans.properties_source });
+        drawStoreHint();
+        onStored();
+      }
     } catch (err) {
       replace(out, errorBox(err, "The fit failed"));
     } finally {
