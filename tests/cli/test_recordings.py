@@ -173,3 +173,28 @@ def test_voltage_channel_with_either_sensitivity(tmp_path: Path, capsys: pytest.
     code, out, _ = _run(capsys, "analyze", str(f), "--sensitivity-mv-per-m-per-s2", "10.2", "--json")
     assert code == 0
     assert_allclose(json.loads(out)["channels"][0]["rms_m_per_s2"], 50.0 / 10.2, rtol=1e-6)  # mV / (mV/(m/s^2))
+
+
+def test_analyze_h1_between_handle_and_palm(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from scipy import signal
+
+    # palm = handle through a known band-pass "hand": H1 must recover its gain, with coherence ~1
+    x = np.random.default_rng(4).normal(size=round(40 * FS))
+    sos = signal.butter(2, [40.0, 400.0], btype="bandpass", fs=FS, output="sos")
+    f = _csv(tmp_path / "two.csv", np.vstack([x, signal.sosfilt(sos, x)]), names=("handle", "palm"))
+    code, out, _ = _run(capsys, "analyze", str(f), "--h1", "handle", "palm", "--json")
+    assert code == 0
+    h = json.loads(out)["h1"]
+    assert (h["input"], h["output"]) == ("handle", "palm")
+    fr = np.array(h["frequencies_hz"])
+    _, ref = signal.sosfreqz(sos, worN=fr, fs=FS)
+    sel = (fr > 20) & (fr < 1000)
+    assert_allclose(np.array(h["magnitude"])[sel], np.abs(ref[sel]), rtol=0.05, atol=3e-3)
+    b100 = next(b for b in h["third_octave"] if b["nominal_hz"] == 100.0)
+    assert b100["coherence"] > 0.95
+    _, ref100 = signal.sosfreqz(sos, worN=[100.0], fs=FS)
+    assert_allclose(b100["magnitude"], abs(ref100[0]), rtol=0.05)
+    code, text, _ = _run(capsys, "analyze", str(f), "--h1", "handle", "palm")
+    assert code == 0 and "H1 frequency response palm / handle" in text and "coherence [-]" in text
+    code, _, err = _run(capsys, "analyze", str(f), "--h1", "handle", "wrist")
+    assert code == 2 and "no channel 'wrist'" in err

@@ -9,6 +9,8 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
+
 from havlab.cli._output import print_json, print_table
 from havlab.io import ACCELERATION_UNIT, STANDARD_GRAVITY_M_PER_S2, Recording, RecordingError, read_recording
 from havlab.signals import (
@@ -18,6 +20,8 @@ from havlab.signals import (
     analysis_to_dict,
     compare_analyses,
     comparison_to_dict,
+    frequency_response_h1,
+    third_octave_bands,
 )
 
 DEFAULT_EXPOSURE_HOURS = 8.0
@@ -52,6 +56,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="H",
         help=f"daily exposure time for A(8) and HSE points (default {DEFAULT_EXPOSURE_HOURS:g} h)",
     )
+    p.add_argument("--h1", nargs=2, metavar=("INPUT", "OUTPUT"),
+                   help="H1 frequency response with coherence from channel INPUT (e.g. handle) to OUTPUT (e.g. palm)")
     _add_read_options(p)
     p.set_defaults(func=_analyze)
 
@@ -100,24 +106,54 @@ def _fail(command: str, err: Exception) -> int:
     return 2
 
 
+def _h1(rec: Recording, names: list[str]) -> dict:
+    """H1 = G_xy / G_xx and coherence between two acceleration channels of one recording, on the analysis's
+    third-octave bands (band means of the Welch lines inside each band) and line by line up to 1250 Hz."""
+    chans = []
+    for n in names:
+        try:
+            c = rec.channel(n)
+        except KeyError as err:
+            raise ValueError(f"--h1: {err.args[0]}") from None
+        if c.unit != ACCELERATION_UNIT:
+            raise ValueError(f"--h1: channel {n!r} is in {c.unit!r}, not {ACCELERATION_UNIT}")
+        chans.append(c.samples)
+    fr = frequency_response_h1(chans[0], chans[1], fs=rec.sample_rate_hz)
+    f = fr.frequencies_hz
+    bands = third_octave_bands()
+    rows = []
+    for nom, lo, hi in zip(bands.nominal_hz, bands.lower_hz, bands.upper_hz, strict=True):
+        sel = (f >= lo) & (f < hi)
+        rows.append({"nominal_hz": float(nom),
+                     "magnitude": float(np.mean(np.abs(fr.h[sel]))) if sel.any() else None,
+                     "coherence": float(np.mean(fr.coherence[sel])) if sel.any() else None})
+    keep = (f > 0) & (f <= bands.upper_hz[-1])
+    return {"input": names[0], "output": names[1], "resolution_hz": float(f[1]), "third_octave": rows,
+            "frequencies_hz": f[keep].tolist(), "magnitude": np.abs(fr.h[keep]).tolist(),
+            "phase_deg": np.degrees(np.angle(fr.h[keep])).tolist(), "coherence": fr.coherence[keep].tolist()}
+
+
 def _analyse_file(
     path: Path, args: argparse.Namespace, exposure_hours: float
-) -> tuple[RecordingAnalysis, list[str]]:
-    """The analysis of one file and the reader's notes on it (rate snapped, time resampled, units assumed,
-    channels excluded, ...): what the user needs to know to trust the figures."""
+) -> tuple[RecordingAnalysis, Recording]:
+    """The analysis of one file and the recording read (its `notes`: rate snapped, time resampled, units assumed,
+    channels excluded, ...: what the user needs to know to trust the figures)."""
     if not exposure_hours >= 0:
         raise ValueError(f"--exposure-hours must be >= 0, got {exposure_hours}")
     rec = _read(path, args)
-    return analyse_recording(rec, exposure_s=exposure_hours * 3600.0), list(rec.notes)
+    return analyse_recording(rec, exposure_s=exposure_hours * 3600.0), rec
 
 
 def _analyze(args: argparse.Namespace) -> int:
     try:
-        result, notes = _analyse_file(args.file, args, args.exposure_hours)
+        result, rec = _analyse_file(args.file, args, args.exposure_hours)
+        h1 = _h1(rec, args.h1) if args.h1 else None
     except (RecordingError, WeightingError, ValueError) as err:
         return _fail("analyze", err)
     out = {"file": str(args.file), **analysis_to_dict(result, exposure_s=args.exposure_hours * 3600.0),
-           "reader_notes": notes}
+           "reader_notes": list(rec.notes)}
+    if h1 is not None:
+        out["h1"] = h1
     if args.json:
         print_json(out)
         return 0
@@ -172,17 +208,25 @@ def _print_analysis(out: dict) -> None:
         print(f"note: {out['weighting_note']}")
     for n in out["reader_notes"]:
         print(f"reader: {n}")
+    if out.get("h1"):
+        h = out["h1"]
+        print()
+        print(f"H1 frequency response {h['output']} / {h['input']} (Welch, {h['resolution_hz']:.3g} Hz lines; "
+              "band means)")
+        print_table(["band [Hz]", "|H1| [-]", "coherence [-]"],
+                    [[f"{b['nominal_hz']:g}", _fmt(b["magnitude"]), _fmt(b["coherence"])] for b in h["third_octave"]])
 
 
 def _compare(args: argparse.Namespace) -> int:
     try:
-        base, base_notes = _analyse_file(args.baseline, args, DEFAULT_EXPOSURE_HOURS)
+        base, base_rec = _analyse_file(args.baseline, args, DEFAULT_EXPOSURE_HOURS)
         done = [_analyse_file(f, args, DEFAULT_EXPOSURE_HOURS) for f in args.files]
         comp = compare_analyses(base, [a for a, _ in done], [str(f) for f in args.files],
                                 baseline_label=str(args.baseline))
     except (RecordingError, WeightingError, ValueError) as err:
         return _fail("compare", err)
-    notes = {str(args.baseline): base_notes, **{str(f): n for f, (_, n) in zip(args.files, done, strict=True)}}
+    notes = {str(args.baseline): list(base_rec.notes),
+             **{str(f): list(r.notes) for f, (_, r) in zip(args.files, done, strict=True)}}
     out = {**comparison_to_dict(comp), "reader_notes": notes}
     if args.json:
         print_json(out)
