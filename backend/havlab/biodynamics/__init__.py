@@ -19,7 +19,9 @@ Time response (timeresponse.py)
     exponential, first-order hold), acceleration_ivp_m_per_s2 from solve_ivp LSODA, solver_max_difference
     (relative to the largest peak; < 1e-9 for steps), solver: SolverSettings, metrics: SegmentMetrics per
     segment: peak, time of peak, 2 % settling time, RMS, final values); step_response(p, amplitude);
-    settling_time(t, y); timeresponse.exact_states(a, b, t, u, z0).
+    settling_time(t, y, final=None); timeresponse.steady_acceleration(p, kind, excitation, amplitude) (the
+    exact final value the settling band of steps and impulses is taken around); timeresponse.exact_states(a, b,
+    t, u, z0).
 Frequency response (frequency.py)
     frequency_grid(start_hz, stop_hz, n); frequency_response(p or [p, ...], frequencies_hz) -> FrequencyResponse
     (transmissibility X_i/X_n, receptance, accelerance, impedance F/v_n, apparent mass F/a_n);
