@@ -72,7 +72,25 @@ export function figureBlock(fig, opts = {}) {
     plotDiv);
   block.plot = plotDiv;
   let listening = false;
+  let last = null;
+  let narrow = null;
+  // A window resized across the phone width (a rotated tablet, a narrowed window) redraws with the fitting layout.
+  const onResize = () => {
+    if (!plotDiv.isConnected) {
+      window.removeEventListener("resize", onResizeDebounced);
+      return;
+    }
+    if (last && narrow !== null && (plotDiv.clientWidth < 560) !== narrow) block.update(last);
+  };
+  let timer = null;
+  const onResizeDebounced = () => {
+    clearTimeout(timer);
+    timer = setTimeout(onResize, 200);
+  };
+  window.addEventListener("resize", onResizeDebounced);
   block.update = (figure) => {
+    last = figure;
+    narrow = plotDiv.clientWidth ? plotDiv.clientWidth < 560 : null;
     // WebGL traces (scattergl) compile shaders with `new Function`, which the dashboard's CSP forbids
     // (script-src 'self', no 'unsafe-eval'): draw them as SVG scatter; the server decimates long series anyway.
     const data = ((figure && figure.data) || []).map((t) => (t.type === "scattergl" ? { ...t, type: "scatter" } : t));
@@ -95,6 +113,7 @@ export function figureBlock(fig, opts = {}) {
     return p;
   };
   block.purge = () => {
+    window.removeEventListener("resize", onResizeDebounced);
     try {
       plotly().purge(plotDiv);
     } catch {

@@ -178,6 +178,10 @@ def test_compare_on_a_phone_keeps_legends_clear(page: Any, api_call: Any, screen
     logs = [lay["x"] for lay in layouts if lay["x"].get("type") == "log"]
     assert logs and all(x.get("dtick") == 1 for x in logs)
     screenshot(page, "23-compare-narrow")
+    # widened (a rotated tablet): the figures redraw with the desktop layout
+    page.set_viewport_size({"width": 1280, "height": 800})
+    page.wait_for_function("""() => [...document.querySelectorAll('#compare-results .js-plotly-plot')]
+                                      .every(d => !(d.layout.legend || {}).yref && !(d.layout.xaxis || {}).dtick)""")
     assert page.problems == [], page.problems
 
 
