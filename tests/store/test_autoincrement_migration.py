@@ -71,7 +71,7 @@ def test_upgrade_keeps_all_rows_and_ids_are_not_reused(old_db: store_db.Database
     assert len(before["analysis_cache"]) == 2
     assert "AUTOINCREMENT" not in _create_sql(engine, "recordings")
 
-    store_db.upgrade(engine)
+    store_db.upgrade(engine, "0004")  # this migration (later ones add columns, so the dump would differ)
 
     assert store_db.current_revision(engine) == "0004"
     assert _dump(engine) == before  # every row of every table, byte for byte
@@ -86,6 +86,7 @@ def test_upgrade_keeps_all_rows_and_ids_are_not_reused(old_db: store_db.Database
                                                                       "ix_recordings_material_id"}
     [fk] = insp.get_foreign_keys("recordings")
     assert fk["referred_table"] == "materials" and fk["options"].get("ondelete") == "RESTRICT"
+    store_db.upgrade(engine)  # the later migrations, for the ORM classes below
     with old_db.session() as s:
         report = check.check(s, deep=True)
         assert report.ok, report.problems
@@ -125,7 +126,7 @@ def test_downgrade_and_upgrade_again_keep_rows(old_db: store_db.Database) -> Non
     store_db.downgrade(engine, "0003")
     assert "AUTOINCREMENT" not in _create_sql(engine, "recordings")
     assert _dump(engine) == before
-    store_db.upgrade(engine)
+    store_db.upgrade(engine, "0004")
     assert _dump(engine) == before
 
 

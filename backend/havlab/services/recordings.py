@@ -134,6 +134,7 @@ def create_recording(
             operator=meta.get("operator") or "",
             notes=meta.get("notes") or "",
             file_metadata=_text_dict(rec.metadata),
+            reader_notes=[str(n) for n in rec.notes],
             is_synthetic=bool(meta.get("is_synthetic", False)),
         )
         session.add(row)

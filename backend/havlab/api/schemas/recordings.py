@@ -95,6 +95,8 @@ class RecordingPublic(OrmModel):
     operator: str
     notes: str
     file_metadata: dict[str, Any]
+    reader_notes: list[str] = Field(default_factory=list, description=(
+        "the reader's remarks on the file: units not recognised, sample rate snapped, channels left out"))
     is_synthetic: bool = Field(default=False, description="generated from the models (example set), not measured")
     channels: list[ChannelPublic]
     created_at: datetime
