@@ -55,6 +55,7 @@ def test_phone_csv_way_through_then_an_lvm(page: Any, real_data: Path, api_call:
     expect(err).to_contain_text("not uniformly sampled")
     expect(err).to_contain_text("Resample an irregular time column")
     expect(err).to_contain_text("Sample rate")
+    assert "resample=True" not in err.text_content()  # the library's keyword, not the form's words
     screenshot(page, "20-upload-irregular-csv")
     page.click("#upload-resample-again")
     ok = page.locator(".upload-form .alert-success")

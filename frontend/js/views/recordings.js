@@ -177,8 +177,11 @@ function uploadPanel(materials, onUploaded) {
     }).catch((err) => {
       progressRow.classList.add("hidden");
       const rest = showFieldErrors(fields, err);
-      const box = errorBox({ detail: err.detail, errors: rest }, err.status === 413 ? "File too large" : "The recording was not stored");
-      if (/not uniformly sampled/i.test(err.detail || "") && !resampleBox.checked) {
+      const irregular = /not uniformly sampled/i.test(err.detail || "") && !resampleBox.checked;
+      // The library's hint names its keyword arguments (sample_rate_hz, resample=True); the form says it in words.
+      const detail = irregular ? err.detail.replace(/\s*Pass sample_rate_hz[^]*$/, "") : err.detail;
+      const box = errorBox({ detail, errors: rest }, err.status === 413 ? "File too large" : "The recording was not stored");
+      if (irregular) {
         // Phone and IMU exports stamp each sample with jittery clock times: say in words which of the two ways
         // through fits, and offer the usual one as a button.
         const again = h("button", { type: "button", class: "btn btn-primary", id: "upload-resample-again", text: "Resample and upload again" });
