@@ -254,13 +254,14 @@ function renderMetrics(ans, hours, recId) {
   const minElv = metricsValue(ans, "minutes_to_elv");
   const points = metricsValue(ans, "exposure_points", "points");
   // A daily exposure time beyond 24 h is never reached in a working day: say so next to the number.
-  const timeTo = (minutes) => (minutes === null || minutes === undefined ? "–" : `${duration(Number(minutes) * 60)}${Number(minutes) > 24 * 60 ? " (not reached in a day)" : ""}`);
-  const kpi = (label, value, cls = "", title = "") => h("div", { class: "kpi", title }, h("div", { class: "kpi-label", text: label }), h("div", { class: ["kpi-value", cls], text: value }));
+  const timeTo = (minutes) => (minutes === null || minutes === undefined ? "–" : duration(Number(minutes) * 60));
+  const dayNote = (minutes) => (minutes !== null && minutes !== undefined && Number(minutes) > 24 * 60 ? "not reached in a day" : "");
+  const kpi = (label, value, cls = "", title = "", sub = "") => h("div", { class: "kpi", title }, h("div", { class: "kpi-label", text: label }), h("div", { class: ["kpi-value", cls], text: value }), sub ? h("div", { class: "kpi-sub muted", text: sub }) : null);
   append(out, h("div", { class: "kpis", id: "exposure-kpis" },
     kpi("a_hv (vector sum)", fmt(ahv, "m/s^2"), exposureClass(ahv), "root-sum-of-squares of the Wh-weighted x, y, z values (ISO 5349-1 eq. 1)"),
     kpi(`A(8) for ${num(hours)} h`, fmt(a8, "m/s^2"), exposureClass(a8), exposureWords(a8)),
-    kpi("Time to EAV 2.5 m/s²", timeTo(minEav), "", "daily exposure time at which A(8) reaches the action value"),
-    kpi("Time to ELV 5 m/s²", timeTo(minElv), "", "daily exposure time at which A(8) reaches the limit value"),
+    kpi("Time to EAV 2.5 m/s²", timeTo(minEav), "", "daily exposure time at which A(8) reaches the action value", dayNote(minEav)),
+    kpi("Time to ELV 5 m/s²", timeTo(minElv), "", "daily exposure time at which A(8) reaches the limit value", dayNote(minElv)),
     kpi("Exposure points", points === null ? "–" : num(points, 3), "", "HSE points: 100 at the EAV, 400 at the ELV")));
   if (ans.weighting_note) out.appendChild(note("warn", `No Wh-weighted values: ${ans.weighting_note}.`));
   if (a8 !== null) out.appendChild(h("p", { class: exposureClass(a8), id: "exposure-verdict", text: `A(8) = ${fmt(a8, "m/s^2", 3)} for ${num(hours)} h a day: ${exposureWords(a8)}.` }));
