@@ -156,6 +156,7 @@ def screenshot() -> Callable[[Any, str], Path]:
 
     def shot(pg: Any, name: str) -> Path:
         path = SCREENSHOTS / f"{name}.png"
+        pg.evaluate("() => window.scrollTo(0, 0)")  # a full-page shot of a scrolled page repeats the sticky header
         pg.wait_for_timeout(300)  # let Plotly finish its transition
         pg.screenshot(path=str(path), full_page=True)
         return path
