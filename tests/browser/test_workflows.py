@@ -141,6 +141,11 @@ def test_transmissibility_one_colour_per_segment(page: Any) -> None:
     title = page.evaluate("""() => document.querySelector('#tr-title').parentElement.querySelector('.js-plotly-plot')
                               .layout.yaxis.title.text""")
     assert title.endswith("[1]")
+    # the phase is unwrapped: no ±180° jumps between neighbouring frequencies, and the upper arm lags past -180°
+    phases = page.evaluate("""() => document.querySelector('#tr-title').parentElement.querySelector('.js-plotly-plot')
+                               .data.filter(t => t.yaxis === 'y2').map(t => t.y)""")
+    assert phases and all(np.max(np.abs(np.diff(p))) < 90 for p in phases)
+    assert min(np.min(p) for p in phases) < -180
     assert page.problems == [], page.problems
 
 
