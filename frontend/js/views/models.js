@@ -327,6 +327,13 @@ async function render(root, ctx) {
     ctx.setParams({ model: state.model, set: setSelect.value, material: materialSelect.value, input: kind, exc: state.excitation, amp: ampInput.value, freq: freqInput.value, f0: f0Input.value, f1: f1Input.value, rec: recSelect.value, rch: rchSelect.value, dur: durInput.value, fs: rateInput.value, q: state.quantity, seg: state.segment, layout: state.layout });
   }
   for (const el of [inputSelect, materialSelect, recSelect]) el.addEventListener("change", sync);
+  // Long option labels (material with k5 and c5, recording names) are cut by the narrow column: the full text shows
+  // on hover.
+  const titled = () => {
+    for (const el of [setSelect, materialSelect, recSelect]) el.title = el.selectedOptions.length ? el.selectedOptions[0].textContent : "";
+  };
+  for (const el of [setSelect, materialSelect, recSelect]) el.addEventListener("change", titled);
+  titled();
   for (const el of [ampInput, freqInput, f0Input, f1Input, durInput, rateInput]) el.addEventListener("change", sync);
 
   const form = h("form", { novalidate: true, id: "model-form" },
