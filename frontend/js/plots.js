@@ -33,6 +33,9 @@ export function withHouseLayout(layout = {}) {
       // Log axes: full numbers at every tick ("0.03", "200", "1,000,000"), not Plotly's bare mantissa digits ("3", "2") that
       // read as the wrong decade.
       if (out[key].type === "log" && out[key].tickformat === undefined) out[key].tickformat = ",.7~g";
+      // A channel without a unit gives a server title "band RMS []": say it in words.
+      const t = out[key].title;
+      if (t && typeof t.text === "string" && /\[\s*\]/.test(t.text)) out[key] = { ...out[key], title: { ...t, text: t.text.replace(/\[\s*\]/, "[no unit]") } };
     }
   }
   if (!out.xaxis) out.xaxis = { gridcolor: "#e5e9ef", automargin: true };

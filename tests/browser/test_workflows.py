@@ -84,6 +84,13 @@ def test_phone_csv_way_through_then_an_lvm(page: Any, real_data: Path, api_call:
     expect(page.locator("#spec-title ~ div figcaption")).to_have_text("Third-octave spectrum, unweighted")
     y_title = page.evaluate("() => document.querySelector('.figure-block .js-plotly-plot').layout.yaxis.title.text")
     assert y_title == "Azimuth [no unit]"
+    spectrum_y = page.evaluate("""() => [...document.querySelectorAll('.figure-block .js-plotly-plot')][1]
+                                    .layout.yaxis.title.text""")
+    assert "[]" not in spectrum_y and "[no unit]" in spectrum_y
+    # the reader's remarks on the file (resampling, channels not in m/s²...) are listed in its words, as text
+    remarks = api_call("GET", f"/api/recordings/{phone['id']}").get("reader_notes", [])
+    if remarks:
+        expect(page.locator("#reader-notes li")).to_have_text(remarks)
     screenshot(page, "21-recording-phone-azimuth")
     _only_failed_loads(page)
 

@@ -34,7 +34,11 @@ function metaList(rec, materialsById) {
     ["Uploaded", dateTime(rec.created_at)],
     ["Notes", rec.notes || "–"],
   ];
-  return h("dl", { class: "meta-list" }, rows.map(([k, v]) => [h("dt", { text: k }), h("dd", { text: v })]));
+  const remarks = Array.isArray(rec.reader_notes) ? rec.reader_notes : [];
+  return h("div", {},
+    h("dl", { class: "meta-list" }, rows.map(([k, v]) => [h("dt", { text: k }), h("dd", { text: v })])),
+    // What the file reader noticed (units not recognised, rate snapped, channels left out, resampled), in its words.
+    remarks.length ? h("div", { class: "reader-notes", id: "reader-notes" }, h("h3", { text: "Remarks of the file reader" }), h("ul", {}, remarks.map((r) => h("li", { text: r })))) : null);
 }
 
 function editForm(rec, materials, onSaved, onCancel) {
