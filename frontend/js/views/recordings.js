@@ -172,7 +172,8 @@ function uploadPanel(materials, onUploaded) {
       // Rate and resampling belong to the file just stored: the next file (an LVM, say) starts from its own clock.
       resampleBox.checked = false;
       rateInput.value = "";
-      replace(general, note("success", `Stored “${rec.name}”: ${rec.channels ? rec.channels.length : "?"} channel(s), ${num(rec.sample_rate_hz)} Hz, ${duration(rec.duration_s)}. `, h("a", { href: `#/recording/${rec.id}`, text: "Open it" })));
+      const remarks = Array.isArray(rec.reader_notes) ? rec.reader_notes.length : 0;
+      replace(general, note("success", `Stored “${rec.name}”: ${rec.channels ? rec.channels.length : "?"} channel(s), ${num(rec.sample_rate_hz)} Hz, ${duration(rec.duration_s)}. ${remarks ? `The file reader made ${remarks} remark${remarks === 1 ? "" : "s"} (listed on its page). ` : ""}`, h("a", { href: `#/recording/${rec.id}`, text: "Open it" })));
       onUploaded(rec);
     }).catch((err) => {
       progressRow.classList.add("hidden");
