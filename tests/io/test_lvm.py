@@ -153,3 +153,53 @@ def test_comma_separator_with_comma_decimal_refused(tmp_path: Path) -> None:
     text = lvm_text([_seg(10)], delta_x=1e-3, separator="Comma").replace("Decimal_Separator,.", "Decimal_Separator,,")
     with pytest.raises(RecordingError, match=r"line 5\): Separator Comma with Decimal_Separator ','"):
         read_lvm(_write(tmp_path, text))
+
+
+@pytest.mark.parametrize(("variant", "arrow_used"), [("plain", True), ("crlf", True), ("short channel", True),
+                                                     ("comment", False), ("blank line inside", False)])
+def test_arrow_path_matches_pandas_path(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, variant: str,
+                                        arrow_used: bool) -> None:
+    """The pyarrow fast path gives the same recording as the pandas paths, and declines what it cannot read."""
+    import havlab.io.lvm as lvm
+
+    seg = _seg(200)
+    lines = lvm_text([seg], delta_x=1e-3, decimal=",", x_columns="No").split("\n")
+    first = next(k for k, ln in enumerate(lines) if ln.startswith("X_Value")) + 1
+    if variant == "short channel":  # LabVIEW leaves the shorter channel's trailing cells empty
+        for k in range(first + 150, first + 200):
+            lines[k] = lines[k].rsplit("\t", 1)[0] + "\t"
+    if variant == "comment":
+        lines[first + 10] += "\ta remark"
+    elif variant == "blank line inside":
+        lines[first + 10] = "\t\t"
+    text = "\n".join(lines)
+    if variant == "crlf":
+        text = text.replace("\n", "\r\n")
+    path = tmp_path / "m.lvm"
+    path.write_bytes(text.encode())
+    taken: list[bool] = []
+    original = lvm._read_arrow
+    monkeypatch.setattr(lvm, "_read_arrow", lambda *a: taken.append(original(*a)) or taken[-1])
+
+    def read() -> object:
+        try:
+            return read_lvm(path)
+        except RecordingError as exc:
+            return str(exc)
+
+    fast = read()
+    assert taken == [arrow_used]
+    monkeypatch.setattr(lvm, "_read_arrow", lambda *a: False)
+    slow = read()
+    if isinstance(slow, str):
+        assert fast == slow and variant == "blank line inside", slow
+        return
+    assert not isinstance(fast, str)
+    assert fast.channel_names == slow.channel_names and fast.notes == slow.notes  # type: ignore[attr-defined]
+    assert fast.metadata == slow.metadata  # type: ignore[attr-defined]
+    for a, b in zip(fast.channels, slow.channels, strict=True):  # type: ignore[attr-defined]
+        assert_allclose(a.samples, b.samples, rtol=0, atol=0)
+    if variant == "short channel":
+        assert "excluded.Acc Y" in fast.metadata  # type: ignore[attr-defined]
+    else:
+        assert_allclose(fast.channel("Acc Y").samples, seg["Acc Y"])  # type: ignore[attr-defined]

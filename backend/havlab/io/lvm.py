@@ -2,8 +2,10 @@
 
 Hand-written because `lvm_read` calls eval() on header fields and writes pickle caches beside the file (unsafe
 for uploads), and `lvmio` 1.0.0 (checked: safe, no eval) parses every cell in Python, far too slow for
-100 MB files. Here the headers are read line by line in Python and each segment's data rows go to the
-pandas C parser through a byte window of the file (no copy of the text).
+100 MB files. Here the headers are read line by line in Python; a file of one regular segment read from a path
+has its data rows parsed by pyarrow's multithreaded CSV reader (about twice the pandas C parser), and anything
+else (several segments, comments, holes, errors) goes to the pandas C parser through a byte window of the file
+(no copy of the text), which also words the line-numbered errors.
 
 Handled: file header with `Separator` Tab/Comma and `Decimal_Separator` "."/",", segment headers with
 per-channel `Samples`, `Y_Unit_Label`, `X0`, `Delta_X` (rate snapped per `havlab.io.timebase`), `X_Columns`
@@ -25,6 +27,8 @@ from typing import BinaryIO
 
 import numpy as np
 import pandas as pd
+import pyarrow as pa
+import pyarrow.csv as pacsv
 
 from havlab.io.errors import RecordingError, open_binary
 from havlab.io.recording import Recording
@@ -144,7 +148,8 @@ def parse_lvm(stream: BinaryIO, *, name: str = "<stream>", sample_rate_hz: float
     if not segments:
         raise RecordingError("the file has a header but no data segment", file=name, line=lines.line)
     try:
-        _read_segment(stream, segments[0], sep, decimal, x_columns, name, fast=True, path=_path)
+        if _path is None or not _read_arrow(_path, segments[0], sep, decimal, x_columns, name):
+            _read_segment(stream, segments[0], sep, decimal, x_columns, name, fast=True, path=_path)
     except _FallbackError:
         stream.seek(pos)
         lines.line = line
@@ -365,6 +370,48 @@ def _read_segment(stream: BinaryIO, seg: _Segment, sep: str, decimal: str, x_col
             raise RecordingError("an empty cell or NaN/Inf inside the channel's samples", file=name, line=line,
                                  channel=names[k])
         seg.columns[names[k]] = values[:length]
+
+
+def _read_arrow(path: Path, seg: _Segment, sep: str, decimal: str, x_columns: str, name: str) -> bool:
+    """Fastest path: parse the single segment's rows with pyarrow's multithreaded CSV reader (~2x pandas).
+
+    Strict on purpose: exactly width-1 fields per row (X + channels, no Comment), no quoting, every field a
+    number or empty, no blank lines; anything else returns False and the pandas paths below handle the file
+    as before (so their line-numbered errors and notes are unchanged). Returns True when `seg.columns` is set.
+    """
+    names, idx, width = _layout(seg, x_columns, name)
+    if seg.names and len(seg.names) > 1 and len(seg.names) < len(idx) + 1:
+        return False  # the careful path reports the heading mismatch
+    cols = [f"c{i}" for i in range(width - 1)]
+    try:
+        with pa.memory_map(str(path)) as mm:
+            if seg.data_start > mm.size():
+                return False
+            mm.seek(seg.data_start)
+            table = pacsv.read_csv(
+                mm, read_options=pacsv.ReadOptions(column_names=cols, block_size=1 << 22),
+                parse_options=pacsv.ParseOptions(delimiter=sep, quote_char=False, double_quote=False,
+                                                 escape_char=False, newlines_in_values=False,
+                                                 ignore_empty_lines=False),
+                convert_options=pacsv.ConvertOptions(decimal_point=decimal, quoted_strings_can_be_null=False,
+                                                     column_types=dict.fromkeys(cols, pa.float64())))
+    except (pa.ArrowException, OSError, ValueError):
+        return False
+    columns: dict[str, np.ndarray] = {}
+    for k, i in enumerate(idx):
+        values = table.column(i).to_numpy()
+        if values.dtype != np.float64:
+            return False
+        if not all_finite(values):
+            finite = np.isfinite(values)
+            valid = np.flatnonzero(finite)
+            length = int(valid[-1]) + 1 if valid.size else 0
+            if not finite[:length].all():
+                return False  # holes: the careful path reports or handles them
+            values = values[:length]
+        columns[names[k]] = values
+    seg.columns.update(columns)
+    return True
 
 
 def _locate_bad(stream: BinaryIO, seg: _Segment, sep: str, decimal: str, cols: list[str], idx: list[int],
