@@ -4,6 +4,7 @@ and the errors of each, with nothing stored after a failing upload."""
 from __future__ import annotations
 
 import hashlib
+import io
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -343,3 +344,47 @@ def test_stale_upload_temp_files_are_removed_at_start(settings: Any) -> None:
     assert not old.exists() and fresh.exists() and other.exists()
     assert remove_stale_uploads(tmp, older_than_s=0) == 1
     assert not fresh.exists() and other.exists()
+
+
+def _unitless_csv(samples: np.ndarray) -> bytes:
+    """A CSV with the header `x y z` (no units, no time column), as the real bus file."""
+    buf = io.StringIO()
+    np.savetxt(buf, samples.T, header="x y z", comments="", fmt="%.9g")
+    return buf.getvalue().encode()
+
+
+def test_unitless_csv_taken_as_g(client: TestClient, app: FastAPI) -> None:
+    fs = 5120.0  # >= 5 kHz: the Wh-weighted values exist (ISO 5349-1 needs the band up to 1250 Hz)
+    t = np.arange(int(2 * fs)) / fs
+    f80 = 10**1.9  # centre of the 80 Hz band; ISO 5349-1 Table A.2: Wh = 0.202
+    rms_g = np.array([0.1, 0.2, 0.3])
+    data = np.sqrt(2) * rms_g[:, None] * np.sin(2 * np.pi * f80 * t)
+    body = _unitless_csv(data)
+    before = stored_counts(app)
+    r = post_file(client, "xyz.csv", body, sample_rate_hz=fs)  # without unitless_as: stored, but no acceleration
+    assert r.status_code == 201, r.text
+    assert [c["unit"] for c in r.json()["channels"]] == ["", "", ""]
+    r = post_file(client, "xyz.csv", body, sample_rate_hz=fs, unitless_as="g")
+    assert r.status_code == 201, r.text
+    rec = r.json()
+    assert [c["unit"] for c in rec["channels"]] == ["m/s^2"] * 3
+    assert [c["properties"]["assumed_unit"] for c in rec["channels"]] == ["g"] * 3
+    assert "channel 'x' has no unit; taken as g" in rec["reader_notes"]
+    expected = np.loadtxt(io.BytesIO(body), skiprows=1).T * 9.80665
+    assert_allclose(all_samples(client, rec["id"], 1)["values"], expected[1], rtol=1e-6)
+    d = client.get(f"/api/recordings/{rec['id']}/analysis").json()
+    assert_allclose([c["rms_m_per_s2"] for c in d["channels"]], 9.80665 * rms_g, rtol=1e-3)
+    assert_allclose([c["weighted_rms_m_per_s2"] for c in d["channels"]], 0.202 * 9.80665 * rms_g, rtol=0.01)
+    assert_allclose(d["a_hv_m_per_s2"], 0.202 * 9.80665 * np.sqrt(np.sum(rms_g**2)), rtol=0.01)
+    assert stored_counts(app)["recordings"] == before["recordings"] + 2
+
+
+@pytest.mark.parametrize("value", ["G", "m/s2", "V", "mm/s^2"])
+def test_bad_unitless_as_is_422_naming_the_field(client: TestClient, app: FastAPI, value: str) -> None:
+    before = stored_counts(app)
+    r = post_file(client, "xyz.csv", _unitless_csv(sine_samples()), sample_rate_hz=1024, unitless_as=value)
+    assert r.status_code == 422, r.text
+    assert r.json()["errors"][0]["loc"] == ["body", "unitless_as"]
+    assert "unitless_as" in r.json()["detail"]
+    assert stored_counts(app) == before
+    assert tmp_files(app) == []

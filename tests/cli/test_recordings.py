@@ -145,7 +145,7 @@ def test_reader_notes_are_shown(tmp_path: Path, capsys: pytest.CaptureFixture[st
                         "--json")  # fmt: skip
     assert code == 0
     notes = json.loads(out)["reader_notes"][str(xyz)]
-    assert "channel 'x' has no unit; taken as g (--unitless-as)" in notes
+    assert "channel 'x' has no unit; taken as g" in notes
 
 
 def test_rate_errors_name_the_command_line_options(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -131,3 +131,35 @@ def test_csv_drill_ms_timestamps(real_data: Path) -> None:
 def test_uff_is_refused_clearly(real_data: Path) -> None:
     with pytest.raises(RecordingError, match=r"Universal File Format \(UFF\) file, dataset 58"):
         read_recording(real_data / "uff" / "pyuff__Sample_UFF58_ascii.uff")
+
+
+def test_csv_bus_unitless_as(real_data: Path) -> None:
+    p = real_data / "csv" / "etakerim__L35_1915_Most_Kutiky_neutral.csv"
+    plain = read_recording(p, sample_rate_hz=500.0)
+    assert [c.unit for c in plain.channels] == ["", "", ""]
+    rec = read_recording(p, sample_rate_hz=500.0, unitless_as="m/s^2")
+    assert rec.channel_names == ("x", "y", "z") and rec.n_samples == 8315 and rec.sample_rate_hz == 500.0
+    assert [c.unit for c in rec.channels] == ["m/s^2"] * 3
+    assert [c.properties["source_unit"] for c in rec.channels] == ["", "", ""]
+    assert [c.properties["assumed_unit"] for c in rec.channels] == ["m/s^2"] * 3
+    for c in rec.channels:
+        assert_allclose(c.samples, plain.channel(c.name).samples, rtol=0, atol=0)
+        assert f"channel {c.name!r} has no unit; taken as m/s^2" in rec.notes
+    # SOURCES.md: std of x, y, z 0.116, 0.213, 0.183 m/s^2; remove_dc applies to the channels taken as m/s^2
+    dc = read_recording(p, sample_rate_hz=500.0, unitless_as="m/s^2", remove_dc=True)
+    assert_allclose([np.sqrt(np.mean(c.samples**2)) for c in dc.channels], [0.116, 0.213, 0.183], atol=5e-4)
+    assert_allclose(float(dc.channel("z").properties["dc_removed_m_per_s2"]), 10.11, atol=5e-3)
+    assert "DC offset (mean) removed from the acceleration channels" in dc.notes
+    g = read_recording(p, sample_rate_hz=500.0, unitless_as="g")
+    assert [c.unit for c in g.channels] == ["m/s^2"] * 3
+    for c in g.channels:
+        assert_allclose(c.samples, plain.channel(c.name).samples * 9.80665, rtol=1e-15)
+    assert "channel 'y' has no unit; taken as g" in g.notes
+
+
+@pytest.mark.parametrize("bad", ["G", "m/s2", "", "V", "mm"])
+def test_unitless_as_bad_value(real_data: Path, bad: str) -> None:
+    p = real_data / "csv" / "etakerim__L35_1915_Most_Kutiky_neutral.csv"
+    with pytest.raises(RecordingError, match=r"unitless_as must be one of 'm/s\^2', 'g'.*not") as exc:
+        read_recording(p, sample_rate_hz=500.0, unitless_as=bad)
+    assert isinstance(exc.value, ValueError) and exc.value.file == str(p)

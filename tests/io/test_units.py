@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from havlab.io import RecordingError
+from havlab.io import RecordingError, read_recording
 from havlab.io.units import RawChannel, infer_axis, normalize_unit, split_name_unit, to_si
 
 
@@ -81,3 +83,18 @@ def test_all_finite() -> None:
     assert not all_finite(np.array([1.0, np.nan]))
     assert not all_finite(np.array([1.0, -np.inf]))
     assert all_finite(np.array([1.7e308, 1.7e308]))  # the sum overflows; the exact check decides
+
+
+
+def test_unitless_as_leaves_stated_units_alone(tmp_path: Path) -> None:
+    p = tmp_path / "mixed.csv"
+    p.write_text("time [s],a [g],b\n0,1,2\n0.001,3,4\n0.002,5,6\n")
+    rec = read_recording(p, unitless_as="g")
+    assert_allclose(rec.channel("a").samples, np.array([1, 3, 5]) * 9.80665)  # g -> m/s^2 as before
+    assert_allclose(rec.channel("b").samples, np.array([2, 4, 6]) * 9.80665)  # no unit: taken as g
+    assert rec.channel("a").properties["source_unit"] == "g" and "assumed_unit" not in rec.channel("a").properties
+    assert rec.notes.count("channel 'b' has no unit; taken as g") == 1 and not any("'a'" in n for n in rec.notes)
+    stated = tmp_path / "stated.csv"
+    stated.write_text("time [s],a [m/s^2]\n0,1\n0.001,3\n0.002,5\n")
+    notes = read_recording(stated, unitless_as="m/s^2").notes
+    assert any("every channel states its unit: it was not used" in n for n in notes)

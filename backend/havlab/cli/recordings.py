@@ -6,13 +6,12 @@ from __future__ import annotations
 
 import argparse
 import sys
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from havlab.cli._output import print_json, print_table
-from havlab.io import ACCELERATION_UNIT, STANDARD_GRAVITY_M_PER_S2, Recording, RecordingError, read_recording
+from havlab.io import ACCELERATION_UNIT, UNITLESS_AS, Recording, RecordingError, read_recording
 from havlab.signals import (
     RecordingAnalysis,
     WeightingError,
@@ -25,7 +24,6 @@ from havlab.signals import (
 )
 
 DEFAULT_EXPOSURE_HOURS = 8.0
-UNITLESS_FACTORS = {"m/s^2": 1.0, "g": STANDARD_GRAVITY_M_PER_S2}  # --unitless-as: factor to m/s^2
 
 
 def _add_read_options(p: argparse.ArgumentParser) -> None:
@@ -39,7 +37,7 @@ def _add_read_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--remove-dc", action="store_true", help="subtract each acceleration channel's mean")
     p.add_argument(
         "--unitless-as",
-        choices=sorted(UNITLESS_FACTORS),
+        choices=UNITLESS_AS,
         help="unit of channels whose file states none (e.g. a header 'x y z')",
     )
     p.add_argument("--json", action="store_true", help="print JSON instead of tables")
@@ -69,29 +67,15 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _read(path: Path, args: argparse.Namespace) -> Recording:
-    rec = read_recording(
+    return read_recording(
         path,
         sample_rate_hz=args.sample_rate_hz,
         sensitivity_mv_per_g=args.sensitivity_mv_per_g,
         sensitivity_mv_per_m_per_s2=args.sensitivity_mv_per_m_per_s2,
         remove_dc=args.remove_dc,
         resample=args.resample,
+        unitless_as=args.unitless_as,
     )
-    if not args.unitless_as:
-        return rec
-    factor = UNITLESS_FACTORS[args.unitless_as]
-    unitless = [c.name for c in rec.channels if not c.unit.strip()]
-    notes = (*rec.notes, *(f"channel {n!r} has no unit; taken as {args.unitless_as} (--unitless-as)" for n in unitless))
-    channels = tuple(
-        replace(c, unit=ACCELERATION_UNIT, samples=c.samples * factor) if not c.unit.strip() else c
-        for c in rec.channels
-    )
-    if args.remove_dc:
-        channels = tuple(
-            replace(c, samples=c.samples - c.samples.mean()) if not o.unit.strip() else c
-            for c, o in zip(channels, rec.channels, strict=True)
-        )
-    return replace(rec, channels=channels, notes=notes)
 
 
 def _fail(command: str, err: Exception) -> int:

@@ -8,7 +8,7 @@ A unit that is not recognised stays as written and is reported in the recording'
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -39,6 +39,8 @@ _SPELLINGS: dict[str, tuple[str, ...]] = {
 }
 _LOOKUP = {s.lower(): canon for canon, spellings in _SPELLINGS.items() for s in spellings}
 ACCELERATION_UNITS = frozenset({"m/s^2", "g"})
+#: accepted values of `unitless_as` (unit assumed for channels whose file states none)
+UNITLESS_AS = ("m/s^2", "g")
 VOLTAGE_UNITS = frozenset({"V", "mV"})
 _MV_PER_UNIT = {"V": 1000.0, "mV": 1.0}
 
@@ -118,7 +120,8 @@ def to_si(raw: list[RawChannel], *, file: str | None, sensitivity_mv_per_g: floa
     """Convert channels to SI: g -> m/s^2, V/mV -> m/s^2 with a sensitivity; optional DC removal.
 
     Returns the channels and human-readable notes (unknown units, voltage left unconverted, DC removed).
-    `remove_dc` subtracts the mean of every acceleration channel (after conversion) [m/s^2].
+    `remove_dc` subtracts the mean of every acceleration channel (after conversion) [m/s^2]; see
+    `remove_dc_offsets`.
     """
     sens = check_sensitivity(sensitivity_mv_per_g, sensitivity_mv_per_m_per_s2, file=file)
     notes: list[str] = []
@@ -144,16 +147,55 @@ def to_si(raw: list[RawChannel], *, file: str | None, sensitivity_mv_per_g: floa
                 samples = samples * (_MV_PER_UNIT[canon] / sens)
                 unit = ACCELERATION_UNIT
                 props["conversion"] = f"{canon} / {sens:.6g} mV/(m/s^2)"
-        if remove_dc and unit == ACCELERATION_UNIT and samples.size:
-            mean = float(samples.mean())
-            samples = samples - mean
-            props["dc_removed_m_per_s2"] = repr(mean)
         out.append(Channel(name=rc.name, unit=unit, samples=samples, axis=infer_axis(rc.name), properties=props))
     if sens is not None and not any(normalize_unit(rc.unit) in VOLTAGE_UNITS for rc in raw):
         notes.append("a sensor sensitivity was given but no channel is in V or mV: it was not used")
+    channels = tuple(out)
     if remove_dc:
-        if any(c.unit == ACCELERATION_UNIT for c in out):
-            notes.append("DC offset (mean) removed from the acceleration channels")
-        else:
-            notes.append("DC removal asked for, but no channel is in acceleration units")
+        channels, dc_notes = remove_dc_offsets(channels)
+        notes += dc_notes
+    return channels, notes
+
+
+def remove_dc_offsets(channels: tuple[Channel, ...]) -> tuple[tuple[Channel, ...], list[str]]:
+    """Subtract the mean [m/s^2] of every acceleration channel (kept in `properties['dc_removed_m_per_s2']`);
+    returns the channels and one note saying what was done."""
+    out = []
+    for c in channels:
+        if c.unit == ACCELERATION_UNIT and c.samples.size:
+            mean = float(c.samples.mean())
+            c = replace(c, samples=c.samples - mean, properties={**c.properties, "dc_removed_m_per_s2": repr(mean)})
+        out.append(c)
+    if any(c.unit == ACCELERATION_UNIT for c in out):
+        return tuple(out), ["DC offset (mean) removed from the acceleration channels"]
+    return tuple(out), ["DC removal asked for, but no channel is in acceleration units"]
+
+
+def check_unitless_as(unitless_as: str | None, *, file: str | None) -> str | None:
+    """The unit to assume for channels that state none: None, "m/s^2" or "g"; a RecordingError otherwise."""
+    if unitless_as is None or unitless_as in UNITLESS_AS:
+        return unitless_as
+    raise RecordingError(f"unitless_as must be one of {', '.join(map(repr, UNITLESS_AS))} (the unit of channels "
+                         f"whose file states none), not {unitless_as!r}", file=file)
+
+
+def take_unitless_as(channels: tuple[Channel, ...], unitless_as: str) -> tuple[tuple[Channel, ...], list[str]]:
+    """Channels with an empty unit taken as `unitless_as` ("m/s^2", or "g" x 9.80665 -> m/s^2), one note each.
+
+    `properties['source_unit']` is "" (the file states none) and `properties['assumed_unit']` the unit taken.
+    """
+    out, notes = [], []
+    for c in channels:
+        if c.unit.strip():
+            out.append(c)
+            continue
+        props = {**c.properties, "source_unit": "", "assumed_unit": unitless_as}
+        samples = c.samples
+        if unitless_as == "g":
+            samples = samples * STANDARD_GRAVITY_M_PER_S2
+            props["conversion"] = f"g x {STANDARD_GRAVITY_M_PER_S2} m/s^2"
+        out.append(replace(c, unit=ACCELERATION_UNIT, samples=samples, properties=props))
+        notes.append(f"channel {c.name!r} has no unit; taken as {unitless_as}")
+    if not notes:
+        notes.append(f"unitless_as={unitless_as!r} was given but every channel states its unit: it was not used")
     return tuple(out), notes

@@ -103,6 +103,7 @@ def create_recording(
             sensitivity_mv_per_g=sens_g,
             sensitivity_mv_per_m_per_s2=sens_ms2,
             resample=bool(meta.get("resample")),
+            unitless_as=meta.get("unitless_as"),
             name=filename,
         )
         packed = packed_future.result()

@@ -32,6 +32,9 @@ class RecordingUploadForm(TextSafeModel):
     sensitivity_mv_per_m_per_s2: float | None = Field(default=None, gt=0, allow_inf_nan=False,
                                                       description="accelerometer sensitivity [mV/(m/s^2)]")
     resample: bool = Field(default=False, description="CSV: interpolate an irregular time column to a uniform grid")
+    unitless_as: Literal["m/s^2", "g"] | None = Field(
+        default=None, description="unit of channels whose file states none (e.g. a CSV header `x y z`); empty: none"
+    )
     axis: Axis | None = Field(default=None, description="axis of the channels whose axis the file does not state")
     vehicle_or_tool: Text300 = ""
     speed_kmh: float | None = Field(default=None, ge=0, allow_inf_nan=False, description="ride speed [km/h]")
