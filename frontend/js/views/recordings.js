@@ -41,6 +41,8 @@ function uploadPanel(materials, onUploaded) {
   fields.sensitivity_mv_per_m_per_s2 = sensRow;
   const axisSelect = select([{ value: "", label: "from the file" }, "x", "y", "z"], "", { name: "axis" });
   fields.axis = field("Axis", axisSelect);
+  const unitlessSelect = select([{ value: "", label: "—" }, { value: "m/s^2", label: "m/s²" }, { value: "g", label: "g" }], "", { name: "unitless_as" });
+  fields.unitless_as = field("Unit of columns without one", unitlessSelect, { hint: "e.g. a CSV header “x y z”; — leaves them without a unit (not analysed as acceleration)" });
   const rateInput = h("input", { type: "text", inputmode: "decimal", name: "sample_rate_hz", placeholder: "from the file" });
   fields.sample_rate_hz = field("Sample rate", rateInput, { unit: "Hz", hint: "for files without a time column, or to override one (with Resample: the new rate)" });
   const toolInput = h("input", { type: "text", name: "vehicle_or_tool", maxlength: "300", placeholder: "e.g. city bike" });
@@ -71,7 +73,7 @@ function uploadPanel(materials, onUploaded) {
     h("div", { class: "upload-layout" },
       h("div", { class: "upload-drop" }, fileLabel, fileInput, drop),
       h("div", { class: "upload-actions" }, progressRow, general, h("div", { class: "form-actions" }, submit, cancel)),
-      h("div", { class: "form-grid upload-fields" }, fields.name, fields.material_id, sensRow, fields.axis, fields.sample_rate_hz, fields.vehicle_or_tool, fields.speed_kmh, fields.surface, fields.operator, fields.resample, fields.notes)),
+      h("div", { class: "form-grid upload-fields" }, fields.name, fields.material_id, sensRow, fields.axis, fields.unitless_as, fields.sample_rate_hz, fields.vehicle_or_tool, fields.speed_kmh, fields.surface, fields.operator, fields.resample, fields.notes)),
     fields.file);
 
   function choose(f) {
@@ -136,6 +138,7 @@ function uploadPanel(materials, onUploaded) {
     if (materialSelect.value) data.append("material_id", materialSelect.value);
     number(sensInput, sensUnit.value === "mv_per_g" ? "sensitivity_mv_per_g" : "sensitivity_mv_per_m_per_s2", sensRow);
     if (axisSelect.value) data.append("axis", axisSelect.value);
+    if (unitlessSelect.value) data.append("unitless_as", unitlessSelect.value);
     number(rateInput, "sample_rate_hz", fields.sample_rate_hz);
     text(toolInput, "vehicle_or_tool");
     number(speedInput, "speed_kmh", fields.speed_kmh, false);
