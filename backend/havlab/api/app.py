@@ -17,6 +17,7 @@ from starlette.routing import Match, Mount
 
 from havlab import __version__
 from havlab.api.deps import reject_nul_query, require_token
+from havlab.api.docs import install_docs
 from havlab.api.errors import error_body, install_error_handlers
 from havlab.api.routes import API_PREFIX, OPEN_ROUTERS, ROUTERS
 from havlab.api.schemas.common import add_common_error_responses
@@ -62,6 +63,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         title="HAVlab",
         version=__version__,
         description="Hand-arm vibration lab: recordings, ISO 5349 analysis, biodynamic models.",
+        docs_url=None,  # /docs and /redoc from local files (api/docs.py): FastAPI's load from a CDN
+        redoc_url=None,
     )
     app.state.settings = settings
     app.state.database = database
@@ -75,6 +78,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     default_openapi = app.openapi
     app.openapi = lambda: add_common_error_responses(default_openapi(), API_PREFIX)  # type: ignore[method-assign]
 
+    install_docs(app)
     plotly_js = plotly_js_path()
 
     @app.get("/vendor/plotly.min.js", include_in_schema=False)

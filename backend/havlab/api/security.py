@@ -17,9 +17,6 @@ CSP = (
     "font-src 'self' data:; connect-src 'self'; worker-src 'self' blob:; object-src 'none'; base-uri 'self'; "
     "form-action 'self'; frame-ancestors 'none'"
 )
-#: The OpenAPI pages load Swagger UI / ReDoc with an inline script: no CSP there (they show no user data
-#: as HTML; every user text reaches them as JSON).
-NO_CSP_PATHS = ("/docs", "/redoc")
 
 SECURITY_HEADERS: tuple[tuple[bytes, bytes], ...] = (
     (b"x-content-type-options", b"nosniff"),
@@ -30,7 +27,8 @@ SECURITY_HEADERS: tuple[tuple[bytes, bytes], ...] = (
 
 
 class SecurityHeadersMiddleware:
-    """Adds nosniff, referrer policy, framing denial and (outside /docs) the CSP to every HTTP response.
+    """Adds nosniff, referrer policy, framing denial and the CSP to every HTTP response (/docs included: its
+    Swagger UI init script is a file, api/docs.py).
 
     Pure ASGI (no BaseHTTPMiddleware), so streamed downloads stay streamed.
     """
@@ -42,14 +40,12 @@ class SecurityHeadersMiddleware:
         if scope["type"] != "http":
             await self.app(scope, receive, send)
             return
-        with_csp = not str(scope.get("path", "")).startswith(NO_CSP_PATHS)
 
         async def send_with_headers(message: dict[str, Any]) -> None:
             if message["type"] == "http.response.start":
                 headers = [h for h in message.get("headers", []) if h[0].lower() not in _OURS]
                 headers.extend(SECURITY_HEADERS)
-                if with_csp:
-                    headers.append((b"content-security-policy", CSP.encode()))
+                headers.append((b"content-security-policy", CSP.encode()))
                 message["headers"] = headers
             await send(message)
 
