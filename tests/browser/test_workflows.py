@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 import re
 from pathlib import Path
 from typing import Any
@@ -238,3 +239,40 @@ def test_fit_says_what_storing_replaces(page: Any, api_call: Any) -> None:
     page.select_option("#fit-bare", str(ex["other"]["id"]))
     expect(hint).to_contain_text("has no material")
     assert page.problems == [], page.problems
+
+
+def test_compare_offers_only_isolator_rides(page: Any, api_call: Any) -> None:
+    """The "rides with isolators" list holds only rides with a material; the baseline picker still offers all."""
+    ex = _synthetic(api_call)
+    recs = api_call("GET", "/api/recordings?limit=200")["items"]
+    bare_ids = {str(r["id"]) for r in recs if r["material_id"] is None}
+    assert len(bare_ids) >= 1 and len(recs) > len(bare_ids)
+    # an isolator ride as the baseline, so the bare ride is not hidden merely for being the baseline
+    page.goto(f"/#/compare?baseline={ex['paper']['id']}")
+    page.wait_for_selector(".choice-list input[type=checkbox]")
+    offered = set(page.eval_on_selector_all(".choice-list input[type=checkbox]", "els => els.map(e => e.value)"))
+    assert offered and not offered & bare_ids, offered & bare_ids
+    assert str(ex["other"]["id"]) in offered
+    baseline_options = set(page.eval_on_selector_all("#baseline option", "els => els.map(e => e.value)"))
+    assert bare_ids <= baseline_options
+
+
+def test_compare_without_isolator_rides_says_what_to_do(page: Any, api_call: Any) -> None:
+    """With only bare rides stored, the list says in words that none exist and how to add one."""
+    _synthetic(api_call)
+
+    def only_bare(route: Any) -> None:
+        answer = route.fetch()
+        body = answer.json()
+        bare = [r for r in body["items"] if r["material_id"] is None]
+        # two bare rides, so the view gets past "Two recordings are needed" to the isolator list
+        body["items"] = [*bare, {**bare[0], "id": bare[0]["id"] + 10_000, "name": "second bare ride"}]
+        body["total"] = len(body["items"])
+        route.fulfill(response=answer, body=json.dumps(body))
+
+    page.route(re.compile(r"/api/recordings(\?|$)"), only_bare)
+    page.goto("/#/compare")
+    expect = _expect()
+    expect(page.locator("#no-isolator-rides")).to_contain_text("No rides with an isolator")
+    expect(page.locator("#no-isolator-rides")).to_contain_text("choose its material")
+    assert page.locator(".choice-list input[type=checkbox]").count() == 0

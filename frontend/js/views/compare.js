@@ -90,7 +90,7 @@ async function render(root, ctx) {
     baseline = String((best || recordings[0]).id);
   }
   const baseRec = recordings.find((r) => String(r.id) === baseline);
-  let chosen = asList(ctx.params.with).filter((id) => recordings.some((r) => String(r.id) === id && String(r.id) !== baseline));
+  let chosen = asList(ctx.params.with).filter((id) => withIso.some((r) => String(r.id) === id && String(r.id) !== baseline));
   if (!chosen.length) chosen = partners(baseRec).map((r) => String(r.id));
   let weighting = ctx.params.w || "none";
 
@@ -98,7 +98,13 @@ async function render(root, ctx) {
   const baseSelect = select([...bare, ...withIso].map((r) => ({ value: r.id, label: label(r) })), baseline, { id: "baseline" });
   const list = h("div", { class: "choice-list", role: "group", "aria-label": "Rides with isolators" });
   function drawChoices() {
-    replace(list, recordings.filter((r) => String(r.id) !== baseSelect.value).map((r) => {
+    // Only rides with a material are offered here: a bare ride is a baseline, not an isolator ride.
+    const offered = withIso.filter((r) => String(r.id) !== baseSelect.value);
+    if (!offered.length) {
+      replace(list, h("p", { class: "muted", id: "no-isolator-rides", text: "No rides with an isolator yet. Upload a recording and choose its material (Recordings view), or create the synthetic example set." }));
+      return;
+    }
+    replace(list, offered.map((r) => {
       const id = `cmp-${r.id}`;
       const box = h("input", { type: "checkbox", id, value: String(r.id), checked: chosen.includes(String(r.id)) });
       box.addEventListener("change", () => {
