@@ -276,3 +276,30 @@ def test_compare_without_isolator_rides_says_what_to_do(page: Any, api_call: Any
     expect(page.locator("#no-isolator-rides")).to_contain_text("No rides with an isolator")
     expect(page.locator("#no-isolator-rides")).to_contain_text("choose its material")
     assert page.locator(".choice-list input[type=checkbox]").count() == 0
+
+
+def test_low_rate_spectrum_says_which_bands_are_empty(page: Any, api_call: Any, tmp_path: Path) -> None:
+    """At 1024 Hz the third-octave bands above 512 Hz (Nyquist) are empty: a note under the plot says so, with
+    units; a 5120 Hz ride (Nyquist 2560 Hz, above the top 1250 Hz band) gets no such note."""
+    fs = 1024.0
+    t = np.arange(2048) / fs
+    f = tmp_path / "slow ride.csv"
+    np.savetxt(f, np.vstack([np.sin(2 * np.pi * 31.5 * t)]).T, header="accel_z", comments="", fmt="%.9g")
+    page.goto("/#/recordings")
+    page.set_input_files("#upload-file", str(f))
+    page.fill("input[name=sample_rate_hz]", "1024")
+    page.select_option("select[name=unitless_as]", label="m/s²")
+    page.click("#upload-submit")
+    expect = _expect()
+    expect(page.locator(".upload-form .alert-success")).to_contain_text("Stored “slow ride”")
+    rec = next(r for r in api_call("GET", "/api/recordings")["items"] if r["name"] == "slow ride")
+    assert_allclose(rec["sample_rate_hz"], fs)
+    page.goto(f"/#/recording/{rec['id']}?kind=third-octave")
+    shown = page.locator(".nyquist-note")
+    words = r"Bands above 512 Hz \(half the 1,?024 Hz sample rate\) carry no information"
+    expect(shown).to_have_text(re.compile(words))
+    ex = _synthetic(api_call)
+    page.goto(f"/#/recording/{ex['bare']['id']}?kind=third-octave")
+    page.wait_for_function("() => document.querySelectorAll('.figure-block .js-plotly-plot').length >= 2")
+    assert page.locator(".nyquist-note").count() == 0
+    assert not page.problems, page.problems

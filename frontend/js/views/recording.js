@@ -164,7 +164,18 @@ const SPECTRUM_KINDS = [
   { value: "psd", label: "PSD" },
 ];
 
-function spectrumSection(recId, ctx, channels = []) {
+// Highest nominal third-octave band asked of /spectrum (its default band_max_hz) and that band's upper edge
+// (1250 Hz × 2^(1/6)): bands reaching past half the sample rate are empty.
+const TOP_BAND_UPPER_EDGE_HZ = 1250 * 2 ** (1 / 6);
+
+/** The note under a third-octave plot of a recording sampled too slowly for the top bands, or null. */
+export function nyquistNote(sampleRateHz) {
+  const fs = Number(sampleRateHz);
+  if (!Number.isFinite(fs) || fs <= 0 || fs / 2 >= TOP_BAND_UPPER_EDGE_HZ) return null;
+  return h("p", { class: "muted nyquist-note", text: `Bands above ${fmt(fs / 2, "Hz", 4)} (half the ${fmt(fs, "Hz", 5)} sample rate) carry no information.` });
+}
+
+function spectrumSection(recId, ctx, channels = [], sampleRateHz = null) {
   let kind = ctx.params.kind || "third-octave";
   let weighting = ctx.params.w || "wh";
   const slot = h("div", {}, loading("Computing the spectrum…"));
@@ -192,7 +203,8 @@ function spectrumSection(recId, ctx, channels = []) {
       const fig = await api.get(`/api/recordings/${recId}/spectrum`, { kind, weighting: w, channel, format: "plotly" });
       if (block) block.purge();
       block = figureBlock(fig, { title: `${SPECTRUM_KINDS.find((k) => k.value === kind).label} spectrum, ${w === "wh" ? "Wh-weighted" : "unweighted"}`, filename: `recording-${recId}-${kind}-${w}`, height: 360 });
-      replace(slot, unweightedOnly ? note("info", `Wh weighting applies to acceleration only; “${ch.name}” is ${ch.unit ? `in ${unitLabel(ch.unit)}` : "without a unit"}, so its spectrum is shown unweighted.`) : null, block);
+      replace(slot, unweightedOnly ? note("info", `Wh weighting applies to acceleration only; “${ch.name}” is ${ch.unit ? `in ${unitLabel(ch.unit)}` : "without a unit"}, so its spectrum is shown unweighted.`) : null, block,
+        kind === "third-octave" ? nyquistNote(sampleRateHz) : null);
     } catch (err) {
       replace(slot, errorBox(err, "The spectrum could not be computed"));
     }
@@ -354,7 +366,7 @@ async function render(root, ctx) {
   if (synthetic) head.appendChild(note("info", "This recording was generated from the hand-arm models (synthetic example set), not measured."));
 
   const metrics = metricsSection(rec.id, ctx);
-  const spectrum = spectrumSection(rec.id, ctx, rec.channels || []);
+  const spectrum = spectrumSection(rec.id, ctx, rec.channels || [], rec.sample_rate_hz);
   const timeSlot = h("div");
   const channelBar = h("div", { class: "toolbar" }, field("Channel", chSelect));
   const editBtn = h("button", { type: "button", class: "btn btn-small", id: "edit-recording", text: "Edit details" });
