@@ -236,3 +236,48 @@ def test_fit_material_deleted_meanwhile_is_404_and_nothing_stored(app: FastAPI, 
     with database.session() as s:
         assert s.get(Material, other["id"]) is None
         assert s.get(Material, rides["material"]["id"]).stiffness_n_per_m is None
+
+
+def test_fit_numbers_then_figure_compute_once(app: FastAPI, client: TestClient, rides: dict[str, Any],
+                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    """The dashboard asks for the fit's numbers (storing) and then its figure: the second ask is a cache hit (one
+    computation, one `isolator-fit` cache row); the store step still runs on every storing ask; other inputs miss."""
+    from sqlalchemy import func, select
+
+    from havlab.services import isolators as svc
+    from havlab.store.tables import AnalysisCacheRow
+
+    calls = []
+    real = svc.fit_isolator_spectra
+
+    def counted(*args: Any, **kwargs: Any) -> Any:
+        calls.append(kwargs.get("noise_floor_db"))
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(svc, "fit_isolator_spectra", counted)
+    body = {"bare_recording_id": rides["bare"]["id"], "isolator_recording_id": rides["iso"]["id"]}
+    first = client.post("/api/isolators/fit", json=body)
+    assert first.status_code == 200 and first.json()["stored"], first.text
+    fig = client.post("/api/isolators/fit?format=plotly", json={**body, "store": False})
+    assert fig.status_code == 200 and "N/m" in fig.json()["layout"]["title"]["text"]
+    again = client.post("/api/isolators/fit", json={**body, "store": False}).json()
+    assert len(calls) == 1
+    assert not again["stored"] and again["material"] is None
+    assert again["stiffness_n_per_m"] == first.json()["stiffness_n_per_m"]
+
+    def fit_rows() -> int:
+        with app.state.database.session() as s:
+            return s.scalar(select(func.count()).select_from(AnalysisCacheRow)
+                            .where(AnalysisCacheRow.kind == "isolator-fit"))  # fmt: skip
+
+    assert fit_rows() == 1
+    # a storing ask on a cache hit still writes the material
+    r = client.patch(f"/api/materials/{rides['material']['id']}", json={"stiffness_n_per_m": 1.0})
+    assert r.status_code == 200 and r.json()["stiffness_n_per_m"] == 1.0, r.text
+    stored = client.post("/api/isolators/fit", json=body).json()
+    assert stored["stored"] and len(calls) == 1
+    gel = client.get(f"/api/materials/{rides['material']['id']}").json()
+    assert gel["stiffness_n_per_m"] == first.json()["stiffness_n_per_m"]
+    # another input is another computation
+    client.post("/api/isolators/fit", json={**body, "store": False, "noise_floor_db": -40.0})
+    assert calls == [-50.0, -40.0] and fit_rows() == 2

@@ -110,12 +110,19 @@ def _load(session: Session, row: RecordingRow, ch: ChannelRow) -> np.ndarray:
     return samples.load_channel(session, row.id, ch.index, dtype=np.float32)
 
 
+def _content(row: RecordingRow, ch: ChannelRow) -> list[Any]:
+    """What identifies a stored channel's samples in a cache key: hash, channel, its stored range."""
+    return [row.id, row.sha256, row.n_samples, row.sample_rate_hz, ch.index, ch.name, ch.unit, ch.min_value,
+            ch.max_value]  # fmt: skip
+
+
+def _chain(hand: ParameterSet) -> list[Any]:
+    return [hand.name, list(hand.masses_kg), list(hand.damping_ns_per_m), list(hand.stiffness_n_per_m)]
+
+
 def _key(kind: str, row: RecordingRow, ch: ChannelRow, hand: ParameterSet, **inputs: Any) -> str:
     """Cache key: the recording's content (hash, channel, its stored range), the hand chain's values, the inputs."""
-    content = [row.id, row.sha256, row.n_samples, row.sample_rate_hz, ch.index, ch.name, ch.unit, ch.min_value,
-               ch.max_value]  # fmt: skip
-    chain = [hand.name, list(hand.masses_kg), list(hand.damping_ns_per_m), list(hand.stiffness_n_per_m)]
-    return cache.make_key(kind, recording=content, hand=chain, **inputs)
+    return cache.make_key(kind, recording=_content(row, ch), hand=_chain(hand), **inputs)
 
 
 # ---------------------------------------------------------------------------------------------- predict
@@ -297,6 +304,38 @@ def fit(
     if store and material is None:
         warnings.append("no material to store the fitted values on: give material_id or attach a material to the "
                         "isolator recording")  # fmt: skip
+    # The computation is cached by its inputs (both recordings' content, the hand, the band range, the noise
+    # floor): the dashboard asks for the numbers and then for the figure, and the second ask is a cache hit. The
+    # store step and the warnings (which depend on `store`) are not cached.
+    key = cache.make_key("isolator-fit", bare=_content(bare_row, bare_ch), isolator=_content(iso_row, iso_ch),
+                         hand=_chain(hand), band_range_hz=[band_min_hz, band_max_hz],
+                         noise_floor_db=noise_floor_db)  # fmt: skip
+    material_id = None if material is None else material.id
+    computed = cache.get(session, key)
+    if computed is None:
+        computed = _fit_computation(session, bare_row, bare_ch, iso_row, iso_ch, hand, band_min_hz=band_min_hz,
+                                    band_max_hz=band_max_hz, noise_floor_db=noise_floor_db)  # fmt: skip
+        cache.put(session, key, computed, kind="isolator-fit", recording_id=iso_row.id)
+    out: dict[str, Any] = {**computed, "material": None, "stored": False, "warnings": warnings}
+    if material_id is not None:
+        # The fit ran on a read snapshot (the route's ReadSessionDep); the write lock is taken only now, and the
+        # material read again inside the write transaction (it may have been changed or deleted meanwhile).
+        begin_write(session)
+        material = session.get(Material, material_id, populate_existing=True)
+        if material is None:
+            raise NotFoundError(f"material {material_id} was deleted during the fit; nothing stored",
+                                loc=["body", "material_id"])  # fmt: skip
+        _write_material(session, material, out, out["properties_source"])
+        session.commit()
+        out["material"] = {"id": material.id, "name": material.name}
+        out["stored"] = True
+    return out
+
+
+def _fit_computation(session: Session, bare_row: RecordingRow, bare_ch: ChannelRow, iso_row: RecordingRow,
+                     iso_ch: ChannelRow, hand: ParameterSet, *, band_min_hz: float, band_max_hz: float,
+                     noise_floor_db: float) -> dict[str, Any]:
+    """The fit's numbers (k [N/m], c [N s/m], band table, model curve), without the store step."""
     t0 = time.perf_counter()
     try:
         bare_spec = ride_spectrum(_load(session, bare_row, bare_ch), fs=bare_row.sample_rate_hz)
@@ -308,7 +347,7 @@ def fit(
     f_curve = np.geomspace(max(1.0, band_min_hz / 2), min(2.0 * band_max_hz, bare_row.sample_rate_hz / 2), 200)
     curve = isolated_transmissibility(hand, res.stiffness_n_per_m, res.damping_ns_per_m, f_curve)
     source = _fitted_note(bare_row.id, iso_row.id)
-    out: dict[str, Any] = {
+    return {
         "bare_recording_id": bare_row.id,
         "isolator_recording_id": iso_row.id,
         "bare_channel": bare_ch.name,
@@ -317,25 +356,8 @@ def fit(
         "noise_floor_db": noise_floor_db,
         "model_curve": {"frequencies_hz": _list(f_curve), "transmissibility": _list(curve)},
         "properties_source": source,
-        "material": None,
-        "stored": False,
-        "warnings": warnings,
         "elapsed_s": time.perf_counter() - t0,
     }
-    if material is not None:
-        # The fit ran on a read snapshot (the route's ReadSessionDep); the write lock is taken only now, and the
-        # material read again inside the write transaction (it may have been changed or deleted meanwhile).
-        material_id = material.id
-        begin_write(session)
-        material = session.get(Material, material_id, populate_existing=True)
-        if material is None:
-            raise NotFoundError(f"material {material_id} was deleted during the fit; nothing stored",
-                                loc=["body", "material_id"])  # fmt: skip
-        _write_material(session, material, out, source)
-        session.commit()
-        out["material"] = {"id": material.id, "name": material.name}
-        out["stored"] = True
-    return out
 
 
 # ---------------------------------------------------------------------------------------------- design
