@@ -54,6 +54,20 @@ def _table(headers: Sequence[str], rows: Sequence[Sequence[Any]], caption: str) 
             f"<tbody>{body}</tbody></table>")  # fmt: skip
 
 
+def _band_table(bands: Sequence[float], rows: Sequence[dict[str, Any]], caption: str) -> str:
+    """The band transmissibility with one row per third-octave band and one column per compared ride and channel:
+    30-odd bands as columns made the table far wider than the page; as rows it reads down like a spectrum. The band
+    column stays in view (sticky) when many rides make it scroll sideways."""
+    head = "<th scope='col'>band [Hz]</th>" + "".join(
+        f"<th scope='col'>{html.escape(str(r['label']))} / {html.escape(str(r['channel']))}</th>" for r in rows)
+    body = "".join(
+        f"<tr><th scope='row'>{f:g}</th>" + "".join(f"<td>{_cell(r['band_transmissibility'][i])}</td>" for r in rows)
+        + "</tr>"
+        for i, f in enumerate(bands))  # fmt: skip
+    return (f"<table class='bands'><caption>{html.escape(caption)}</caption><thead><tr>{head}</tr></thead>"
+            f"<tbody>{body}</tbody></table>")  # fmt: skip
+
+
 def _json_script(obj: Any, element_id: str) -> str:
     text = json.dumps(obj, allow_nan=False).replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
     return f'<script type="application/json" id="{element_id}">{text}</script>'
@@ -77,7 +91,8 @@ body{font-family:system-ui,-apple-system,Segoe UI,Roboto,sans-serif;margin:2rem 
 padding:0 1rem}h1{font-size:1.6rem}h2{font-size:1.2rem;margin-top:2rem}table{border-collapse:collapse;margin:1rem 0;
 font-size:.9rem}caption{text-align:left;font-weight:600;padding:.3rem 0}th,td{border:1px solid #c9ced6;
 padding:.3rem .6rem;text-align:right}th{background:#eef1f5}td:nth-child(-n+5){text-align:left}.meta{color:#555}
-.figure{width:100%;height:28rem}.scroll{overflow-x:auto}
+.figure{width:100%;height:28rem}.scroll{overflow-x:auto;max-width:100%}
+table.bands td{text-align:right}table.bands th[scope=row]{position:sticky;left:0;background:#eef1f5;text-align:right}
 """
 
 _RENDER = """
@@ -101,9 +116,8 @@ def comparison_html(
                "reduction [%]", "Wh-weighted RMS [m/s²]", "Wh reduction [%]", "TR_M [-]", "TR_H [-]"]
     main = _table(headers, table_rows(result), "Table 3: RMS and reduction = (1 − RMS / RMS_baseline) × 100 %")
     bands = result["band_nominal_hz"]
-    band_rows = [[r["label"], r["channel"], *r["band_transmissibility"]] for r in result["rows"]]
-    band_table = _table(["label", "channel", *[f"{f:g} Hz" for f in bands]], band_rows,
-                        "Third-octave band transmissibility (band RMS with isolator / baseline) [-]")
+    band_table = _band_table(bands, result["rows"],
+                             "Third-octave band transmissibility (band RMS with isolator / baseline) [-]")
     figures = [comparison_figure(result), reduction_figure(result)]
     fig_html = "".join(f'<div class="figure" id="fig-{i}-div"></div>{_json_script(json_safe(f), f"fig-{i}")}'
                        for i, f in enumerate(figures))  # fmt: skip
