@@ -33,7 +33,8 @@ def _pg_admin_url() -> str | None:
     return os.environ.get(PG_ENV) or None
 
 
-def _pg_exec(admin_url: str, sql: str) -> None:
+def pg_exec(admin_url: str, sql: str) -> None:
+    """Run one statement on the PostgreSQL server outside a transaction (CREATE/DROP DATABASE)."""
     engine = create_engine(admin_url, isolation_level="AUTOCOMMIT")
     try:
         with engine.connect() as conn:
@@ -61,12 +62,12 @@ def _pg_template() -> Iterator[str]:
     if admin is None:
         pytest.skip(f"PostgreSQL tests need {PG_ENV} (scripts/test starts a throw-away server)")
     name = f"havlab_tpl_{uuid.uuid4().hex[:12]}"
-    _pg_exec(admin, f'CREATE DATABASE "{name}"')
+    pg_exec(admin, f'CREATE DATABASE "{name}"')
     database = store_db.Database.from_url(_pg_url(admin, name))
     store_db.upgrade(database.engine)
     database.dispose()
     yield name
-    _pg_exec(admin, f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+    pg_exec(admin, f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
 
 
 @pytest.fixture(params=["sqlite", pytest.param("postgresql", marks=pytest.mark.postgres)])
@@ -83,11 +84,11 @@ def database_url(request: pytest.FixtureRequest, tmp_path: Path) -> Iterator[str
     admin = _pg_admin_url()
     assert admin is not None
     name = f"havlab_test_{uuid.uuid4().hex[:12]}"
-    _pg_exec(admin, f'CREATE DATABASE "{name}" TEMPLATE "{template_name}"')
+    pg_exec(admin, f'CREATE DATABASE "{name}" TEMPLATE "{template_name}"')
     try:
         yield _pg_url(admin, name)
     finally:
-        _pg_exec(admin, f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+        pg_exec(admin, f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
 
 
 @pytest.fixture

@@ -16,10 +16,9 @@ from pathlib import Path
 
 import httpx
 import pytest
-from sqlalchemy import create_engine, text
 from sqlalchemy.engine import make_url
 
-from tests.api.conftest import csv_text, sine_samples
+from tests.api.conftest import csv_text, pg_exec, sine_samples
 
 PG_ENV = "HAVLAB_TEST_POSTGRES_URL"
 
@@ -31,15 +30,6 @@ def pg_admin_url() -> str:
     return url
 
 
-def _pg_exec(admin: str, sql: str) -> None:
-    engine = create_engine(admin, isolation_level="AUTOCOMMIT")
-    try:
-        with engine.connect() as conn:
-            conn.execute(text(sql))
-    finally:
-        engine.dispose()
-
-
 @pytest.fixture
 def pg_database() -> Iterator[Callable[[], str]]:
     """pg_database() -> URL of a new, empty (unmigrated) PostgreSQL database; all are dropped afterwards."""
@@ -48,13 +38,13 @@ def pg_database() -> Iterator[Callable[[], str]]:
 
     def make() -> str:
         name = f"havlab_ops_{uuid.uuid4().hex[:12]}"
-        _pg_exec(admin, f'CREATE DATABASE "{name}"')
+        pg_exec(admin, f'CREATE DATABASE "{name}"')
         names.append(name)
         return make_url(admin).set(database=name).render_as_string(hide_password=False)
 
     yield make
     for name in names:
-        _pg_exec(admin, f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+        pg_exec(admin, f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
 
 
 def free_port() -> int:

@@ -15,7 +15,7 @@ import socket
 import subprocess
 import sys
 import time
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -88,16 +88,7 @@ class LiveServer:
                                      stderr=subprocess.STDOUT, start_new_session=True)
         log.close()
         self.starts += 1
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
-            if self.proc.poll() is not None:
-                raise RuntimeError(f"server exited with {self.proc.returncode}:\n{self.log_tail()}")
-            with contextlib.suppress(httpx.HTTPError):
-                if httpx.get(f"{self.url}/api/health", timeout=2).status_code == 200:
-                    return
-            time.sleep(0.05)
-        self.kill()
-        raise RuntimeError(f"server did not answer within {timeout_s} s:\n{self.log_tail()}")
+        _wait_healthy(self, lambda: self.proc.poll() is None, timeout_s)
 
     def kill(self, sig: int = signal.SIGKILL) -> None:
         """Send `sig` to the server's process group and wait for it to end."""
@@ -225,16 +216,7 @@ class ForkedServer(LiveServer):
         self.zygote.stdin.flush()
         self.pid = int(self.zygote.stdout.readline())
         self.starts += 1
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
-            if not _alive(self.pid):
-                raise RuntimeError(f"server exited:\n{self.log_tail()}")
-            with contextlib.suppress(httpx.HTTPError):
-                if httpx.get(f"{self.url}/api/health", timeout=2).status_code == 200:
-                    return
-            time.sleep(0.05)
-        self.kill()
-        raise RuntimeError(f"server did not answer within {timeout_s} s:\n{self.log_tail()}")
+        _wait_healthy(self, lambda: _alive(self.pid), timeout_s)
 
     def kill(self, sig: int = signal.SIGKILL) -> None:
         if self.pid is None:
@@ -264,3 +246,17 @@ def _alive(pid: int) -> bool:
             return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
     except (FileNotFoundError, ProcessLookupError, IndexError):
         return False
+
+
+def _wait_healthy(server: Any, alive: Callable[[], bool], timeout_s: float) -> None:
+    """Poll `server.url`/api/health until it answers 200; kill the server and raise with its log otherwise."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if not alive():
+            raise RuntimeError(f"server exited:\n{server.log_tail()}")
+        with contextlib.suppress(httpx.HTTPError):
+            if httpx.get(f"{server.url}/api/health", timeout=2).status_code == 200:
+                return
+        time.sleep(0.05)
+    server.kill()
+    raise RuntimeError(f"server did not answer within {timeout_s} s:\n{server.log_tail()}")
